@@ -1,0 +1,9 @@
+//! One module per `ipmc` verb.
+
+pub mod diagnose;
+pub mod drive;
+pub mod emulate;
+pub mod identify;
+pub mod plan;
+pub mod simulate;
+pub mod sweep;

@@ -1,0 +1,65 @@
+//! `ipmc`: simulate, control, plan, drive and diagnose IPMC-propelled underwater vehicles.
+//!
+//! Each verb lives in its own module under `commands/`; this file only parses the command
+//! line, installs the Ctrl-C handler and turns errors into a message and an exit code.
+
+mod commands;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// ipmc: a toolkit for small underwater vehicles propelled by an IPMC fin.
+#[derive(Debug, Parser)]
+#[command(
+    name = "ipmc",
+    version,
+    about = "Simulate, control, plan, drive and diagnose IPMC-propelled underwater vehicles",
+    long_about = None,
+    after_help = "Examples:\n  ipmc simulate                          # embedded default: Table 4.1-4.3 vehicle, 4 V, 2 Hz, 60 s\n  ipmc simulate scenarios/vehicle-5v.yaml --out run.csv --mcap run.mcap\n  ipmc plan scenarios/maps/table-7-1.yaml --svg map.svg\n\nRun `ipmc <command> --help` for each command's options."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate a cantilever strip or a vehicle from a scenario file.
+    Simulate(commands::simulate::Args),
+    /// Sweep amplitude and bias to build the steady-state speed and yaw maps (ch 5).
+    Sweep(commands::sweep::Args),
+    /// Identify constants from bench data, or a linear plant from the model.
+    Identify(commands::identify::Args),
+    /// Plan an obstacle-free path on a map (ch 7).
+    Plan(commands::plan::Args),
+    /// Drive a real vehicle over an XBee radio link.
+    Drive(commands::drive::Args),
+    /// Emulate a vehicle on a serial port or pseudo-terminal, for tests without hardware.
+    Emulate(commands::emulate::Args),
+    /// Diagnose the gap between a simulation and measured data.
+    Diagnose(commands::diagnose::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Sweep(a) => commands::sweep::run(a),
+        Command::Identify(a) => commands::identify::run(a),
+        Command::Plan(a) => commands::plan::run(a),
+        Command::Drive(a) => commands::drive::run(a),
+        Command::Emulate(a) => commands::emulate::run(a),
+        Command::Diagnose(a) => commands::diagnose::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err}");
+            for cause in err.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! Least-squares fitting shared by every identification in ipmc.

@@ -1,0 +1,8 @@
+//! Parameter sets of the seed, with their tables as named presets.
+//!
+//! Every struct documents each field's default and unit and derives secondary values in
+//! methods (for example `R1 = tau_Q / C`), so scenarios only carry what the seed tabulates.
+
+mod electrical;
+
+pub use electrical::ElectricalParams;
