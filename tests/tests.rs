@@ -2,4 +2,9 @@
 
 mod util;
 
+mod diagnose;
+mod drive;
+mod identify;
+mod plan;
 mod simulate;
+mod sweep;
