@@ -51,7 +51,11 @@ pub fn require_positive(field: &str, value: f64) -> Result<(), ModelError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ModelError::invalid(field, value, "must be a positive, finite number"))
+        Err(ModelError::invalid(
+            field,
+            value,
+            "must be a positive, finite number",
+        ))
     }
 }
 
@@ -60,7 +64,11 @@ pub fn require_non_negative(field: &str, value: f64) -> Result<(), ModelError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(ModelError::invalid(field, value, "must be zero or a positive, finite number"))
+        Err(ModelError::invalid(
+            field,
+            value,
+            "must be zero or a positive, finite number",
+        ))
     }
 }
 

@@ -19,4 +19,4 @@ pub mod math;
 pub mod params;
 
 pub use error::{format_state, require_non_negative, require_positive, ModelError};
-pub use params::ElectricalParams;
+pub use params::{ElectricalParams, FinParams, HeadParams, HydroParams};

@@ -32,10 +32,17 @@ pub fn gauss_legendre_unit(points: usize) -> (Vec<f64>, Vec<f64>) {
     // Nodes and weights on [-1, 1], mapped to [0, 1] below.
     let (x, w): (&[f64], &[f64]) = match points {
         1 => (&[0.0], &[2.0]),
-        2 => (&[-0.577_350_269_189_625_8, 0.577_350_269_189_625_8], &[1.0, 1.0]),
+        2 => (
+            &[-0.577_350_269_189_625_8, 0.577_350_269_189_625_8],
+            &[1.0, 1.0],
+        ),
         3 => (
             &[-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4],
-            &[0.555_555_555_555_555_6, 0.888_888_888_888_888_9, 0.555_555_555_555_555_6],
+            &[
+                0.555_555_555_555_555_6,
+                0.888_888_888_888_888_9,
+                0.555_555_555_555_555_6,
+            ],
         ),
         4 => (
             &[
@@ -102,8 +109,15 @@ mod tests {
             let (x, w) = gauss_legendre_unit(p);
             // A p-point rule integrates degree 2p - 1 exactly: int_0^1 s^k ds = 1/(k+1).
             for k in 0..(2 * p) {
-                let q: f64 = x.iter().zip(&w).map(|(xi, wi)| wi * xi.powi(k as i32)).sum();
-                assert!((q - 1.0 / (k as f64 + 1.0)).abs() < 1e-14, "p={p} k={k} q={q}");
+                let q: f64 = x
+                    .iter()
+                    .zip(&w)
+                    .map(|(xi, wi)| wi * xi.powi(k as i32))
+                    .sum();
+                assert!(
+                    (q - 1.0 / (k as f64 + 1.0)).abs() < 1e-14,
+                    "p={p} k={k} q={q}"
+                );
             }
         }
     }

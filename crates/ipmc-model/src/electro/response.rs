@@ -29,10 +29,7 @@ impl StripResponse {
     /// The blocking force at the tip of a strip of length `length_m`, from eq 3.21
     /// (`u = 2 L f / 3`), newton.
     pub fn blocking_force_n(&self, length_m: f64) -> Vec<f64> {
-        self.moment_nm
-            .iter()
-            .map(|u| 1.5 * u / length_m)
-            .collect()
+        self.moment_nm.iter().map(|u| 1.5 * u / length_m).collect()
     }
 }
 

@@ -4,5 +4,11 @@
 //! methods (for example `R1 = tau_Q / C`), so scenarios only carry what the seed tabulates.
 
 mod electrical;
+mod fin;
+mod head;
+mod hydro;
 
 pub use electrical::ElectricalParams;
+pub use fin::FinParams;
+pub use head::HeadParams;
+pub use hydro::{poly_eval, HydroParams};
