@@ -1,0 +1,121 @@
+//! Fin force coefficients: the CFD fits `C_D(theta)`, `C_L(theta)` (eq 4.17-4.18) and their
+//! mapping to the element's tangential and normal coefficients (eq 4.19).
+//!
+//! The CFD gives drag along the flow and lift across it for a plate at angle of attack
+//! `theta`. Projected on the plate's own axes these are the flat-plate relations
+//! `C_n = C_D sin(theta) + C_L cos(theta)` and `C_t = C_D cos(theta) - C_L sin(theta)`.
+//! The seed's eq 4.19 prints the rotation with the signs of the opposite sense
+//! (`C_t = C_D cos + C_L sin`, `C_n = -C_D sin + C_L cos`), which makes the normal
+//! coefficient negative above 0.7 rad and the fin produce no thrust (docs/model.md,
+//! "eq 4.19"). A resistive force model cannot represent the leading-edge suction that makes
+//! the projected `C_t` slightly negative between about 0.35 and 0.85 rad, so `C_t` is held
+//! at zero or above. Beyond the fits' range (`theta > 0.9 rad`) both coefficients are held
+//! at their value at the end of the range: a plate past stall.
+
+use crate::params::{poly_eval, HydroParams};
+
+/// Tangential and normal coefficients at one angle of attack.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResistiveCoefficients {
+    /// `C_t` of eq 4.10.
+    pub tangential: f64,
+    /// `C_n` of eq 4.11.
+    pub normal: f64,
+}
+
+/// The coefficient curves of a fin, tabulated once for fast evaluation.
+#[derive(Debug, Clone)]
+pub struct FinCoefficients {
+    table: Vec<ResistiveCoefficients>,
+    step_rad: f64,
+    angle_max_rad: f64,
+}
+
+/// Samples of the tabulated curves over [0, angle_max].
+const TABLE_SIZE: usize = 512;
+
+impl FinCoefficients {
+    /// Builds the curves from `params`.
+    pub fn new(params: &HydroParams) -> Self {
+        let amax = params.angle_max_rad.min(std::f64::consts::FRAC_PI_2);
+        let step = amax / (TABLE_SIZE - 1) as f64;
+        let table = (0..TABLE_SIZE)
+            .map(|k| Self::exact(params, k as f64 * step))
+            .collect();
+        Self {
+            table,
+            step_rad: step,
+            angle_max_rad: amax,
+        }
+    }
+
+    /// Eq 4.17-4.19 (resolved) evaluated directly at `theta_rad` (clamped to the fit range).
+    pub fn exact(params: &HydroParams, theta_rad: f64) -> ResistiveCoefficients {
+        let amax = params.angle_max_rad.min(std::f64::consts::FRAC_PI_2);
+        let th = theta_rad.clamp(0.0, amax);
+        let cd = poly_eval(&params.cd_poly, th);
+        let cl = poly_eval(&params.cl_poly, th);
+        let (s, c) = th.sin_cos();
+        ResistiveCoefficients {
+            tangential: (cd * c - cl * s).max(0.0),
+            normal: cd * s + cl * c,
+        }
+    }
+
+    /// The coefficients at angle of attack `theta_rad` in [0, pi/2], interpolated linearly
+    /// in the table (relative error below 1e-5 of the exact polynomials).
+    #[inline]
+    pub fn at(&self, theta_rad: f64) -> ResistiveCoefficients {
+        if theta_rad >= self.angle_max_rad {
+            return self.table[TABLE_SIZE - 1];
+        }
+        let x = (theta_rad.max(0.0)) / self.step_rad;
+        let k = (x as usize).min(TABLE_SIZE - 2);
+        let f = x - k as f64;
+        let a = self.table[k];
+        let b = self.table[k + 1];
+        ResistiveCoefficients {
+            tangential: a.tangential + f * (b.tangential - a.tangential),
+            normal: a.normal + f * (b.normal - a.normal),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normal_coefficient_is_positive_and_flat_plate_like() {
+        let p = HydroParams::default();
+        // C_L(0.9) with the printed cubic sign would be -7.9; resolved it is about 1.0.
+        let cl = poly_eval(&p.cl_poly, 0.9);
+        assert!((cl - 1.016).abs() < 0.01, "{cl}");
+        for k in 0..=90 {
+            let th = k as f64 * 0.01;
+            let c = FinCoefficients::exact(&p, th);
+            assert!(c.normal >= 0.0, "C_n({th}) = {}", c.normal);
+            assert!(c.tangential >= 0.0);
+        }
+        // At 0.9 rad the normal coefficient is that of a flat plate past stall (about 1.66),
+        // at zero incidence the tangential one is the skin friction C_D(0) = 0.1793.
+        let c = FinCoefficients::exact(&p, 0.9);
+        assert!((c.normal - 1.665).abs() < 0.01, "{}", c.normal);
+        let c0 = FinCoefficients::exact(&p, 0.0);
+        assert!((c0.tangential - 0.1793).abs() < 1e-12);
+        assert!((c0.normal - 0.0035).abs() < 1e-12);
+    }
+
+    #[test]
+    fn table_matches_exact_polynomials() {
+        let p = HydroParams::default();
+        let t = FinCoefficients::new(&p);
+        for k in 0..=157 {
+            let th = k as f64 * 0.01;
+            let a = t.at(th);
+            let e = FinCoefficients::exact(&p, th);
+            assert!((a.normal - e.normal).abs() < 2e-5, "{th}");
+            assert!((a.tangential - e.tangential).abs() < 2e-5, "{th}");
+        }
+    }
+}
