@@ -7,8 +7,13 @@
 //!
 //! - [`lti`]: transfer functions, state-space realizations, minimal realization,
 //!   discretization and exact simulation of linear plants.
+//! - [`plant`]: the linear plant `G(s)` of eq 6.6/8.1 as data (plant files, the seed's
+//!   printed plants by name).
 
 mod error;
 pub mod lti;
+pub mod plant;
+pub mod controller;
+pub mod speed_yaw;
 
 pub use error::{require_finite, require_non_negative, require_positive, ControlError};

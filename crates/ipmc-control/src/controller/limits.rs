@@ -1,0 +1,130 @@
+//! Voltage limits on the command: the fin must not be driven past what bends it safely
+//! (5 V peak in ch 5, amplitude within +/-4 V and bias within +/-0.5 V in ch 6.3).
+//!
+//! The bias has priority over the amplitude under a peak-voltage limit `|B| + |A| <= V_max`:
+//! the heading loop keeps its authority and the speed loop takes what is left, which is the
+//! order in which the seed's fig 5.7 saturates the total voltage.
+
+use crate::controller::types::Saturation;
+use crate::error::{require_finite, require_non_negative, require_positive, ControlError};
+use serde::{Deserialize, Serialize};
+
+/// Limits applied to every command.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsConfig {
+    /// Smallest amplitude, V. Default 0: a negative amplitude only shifts the fin's phase by
+    /// half a period, it cannot reverse the thrust of the real vehicle.
+    #[serde(default)]
+    pub amplitude_min_v: f64,
+    /// Largest amplitude, V. Default 5 (ch 5).
+    #[serde(default = "five")]
+    pub amplitude_max_v: f64,
+    /// Largest bias magnitude, V. Default 5 (ch 5).
+    #[serde(default = "five")]
+    pub bias_max_abs_v: f64,
+    /// Largest peak voltage `|B| + |A|`, V, or none. Default 5 (ch 5: "saturated between 5 V").
+    #[serde(default = "some_five")]
+    pub peak_max_v: Option<f64>,
+}
+
+fn five() -> f64 {
+    5.0
+}
+
+fn some_five() -> Option<f64> {
+    Some(5.0)
+}
+
+impl Default for LimitsConfig {
+    fn default() -> Self {
+        LimitsConfig { amplitude_min_v: 0.0, amplitude_max_v: 5.0, bias_max_abs_v: 5.0, peak_max_v: Some(5.0) }
+    }
+}
+
+impl LimitsConfig {
+    /// The limits of ch 6.3: amplitude within 4 V (and not negative), bias within 0.5 V.
+    pub fn decoupling_default() -> Self {
+        LimitsConfig { amplitude_min_v: 0.0, amplitude_max_v: 4.0, bias_max_abs_v: 0.5, peak_max_v: None }
+    }
+
+    /// No limits at all (for linear-plant studies of the unconstrained designs).
+    pub fn unlimited() -> Self {
+        LimitsConfig { amplitude_min_v: f64::NEG_INFINITY, amplitude_max_v: f64::INFINITY, bias_max_abs_v: f64::INFINITY, peak_max_v: None }
+    }
+
+    /// Checks the values; `field` is the path of this section.
+    pub fn validate(&self, field: &str) -> Result<(), ControlError> {
+        if self.amplitude_min_v.is_nan() {
+            return Err(ControlError::invalid(format!("{field}.amplitude_min_v"), self.amplitude_min_v, "must be a number"));
+        }
+        if !(self.amplitude_max_v > self.amplitude_min_v) {
+            return Err(ControlError::invalid(
+                format!("{field}.amplitude_max_v"),
+                self.amplitude_max_v,
+                format!("must be above amplitude_min_v = {}", self.amplitude_min_v),
+            ));
+        }
+        require_non_negative(&format!("{field}.bias_max_abs_v"), self.bias_max_abs_v)
+            .or_else(|e| if self.bias_max_abs_v == f64::INFINITY { Ok(()) } else { Err(e) })?;
+        if let Some(p) = self.peak_max_v {
+            require_positive(&format!("{field}.peak_max_v"), p)?;
+            require_finite(&format!("{field}.peak_max_v"), p)?;
+        }
+        Ok(())
+    }
+
+    /// Clips a command; returns the applied amplitude and bias and which limits acted.
+    pub fn apply(&self, amplitude_v: f64, bias_v: f64) -> (f64, f64, Saturation) {
+        let mut sat = Saturation::default();
+        let mut b = bias_v;
+        let mut b_max = self.bias_max_abs_v;
+        if let Some(p) = self.peak_max_v {
+            b_max = b_max.min(p);
+        }
+        if b.abs() > b_max {
+            b = b_max.copysign(b);
+            sat.bias = true;
+        }
+        let mut a_max = self.amplitude_max_v;
+        let mut a_min = self.amplitude_min_v;
+        if let Some(p) = self.peak_max_v {
+            let room = (p - b.abs()).max(0.0);
+            a_max = a_max.min(room);
+            a_min = a_min.max(-room);
+        }
+        let mut a = amplitude_v;
+        if a > a_max {
+            a = a_max;
+            sat.amplitude = true;
+        } else if a < a_min {
+            a = a_min;
+            sat.amplitude = true;
+        }
+        (a, b, sat)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bias_keeps_priority_under_the_peak_limit() {
+        let l = LimitsConfig::default();
+        let (a, b, s) = l.apply(4.0, 2.0);
+        assert_eq!((a, b), (3.0, 2.0));
+        assert!(s.amplitude && !s.bias);
+        let (a, b, s) = l.apply(1.0, -7.0);
+        assert_eq!((a, b), (0.0, -5.0));
+        assert!(s.amplitude && s.bias);
+        let (a, _, s) = l.apply(-1.0, 0.0);
+        assert_eq!(a, 0.0);
+        assert!(s.amplitude);
+        let d = LimitsConfig::decoupling_default();
+        assert_eq!(d.apply(9.0, 0.7).0, 4.0);
+        assert_eq!(d.apply(9.0, 0.7).1, 0.5);
+        assert!(LimitsConfig { amplitude_max_v: -1.0, ..l }.validate("controller.limits").unwrap_err().to_string().contains("controller.limits.amplitude_max_v"));
+        assert!(LimitsConfig::unlimited().validate("x").is_ok());
+    }
+}

@@ -1,0 +1,204 @@
+//! Configuration of the speed and yaw controllers of ch 5 (`kind: proportional`) and of the
+//! PI variant used for path following in ch 7 (`kind: pi`).
+
+use super::steady_amplitude::SteadyAmplitudeConfig;
+use crate::controller::LimitsConfig;
+use crate::error::{require_finite, require_non_negative, require_positive, ControlError};
+use serde::{Deserialize, Serialize};
+
+/// The sign of the heading change that a positive bias produces on the vehicle.
+///
+/// Eq 5.4 writes `B = -K_phi e_phi`; with this library's `e = ref - y` (eq 6.8) the yaw law
+/// is `B = sign * K_phi (phi_ref - phi)`, which is eq 5.4 with the seed's
+/// `e_phi = phi - phi_ref` for a plant whose heading grows with the bias (`positive`, as the
+/// identified G22 of eq 6.5 does).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HeadingResponse {
+    /// A positive bias turns the vehicle to larger heading (eq 6.5: G22(0) > 0).
+    #[default]
+    Positive,
+    /// A positive bias turns the vehicle to smaller heading.
+    Negative,
+}
+
+impl HeadingResponse {
+    /// +1 or -1.
+    pub fn sign(self) -> f64 {
+        match self {
+            HeadingResponse::Positive => 1.0,
+            HeadingResponse::Negative => -1.0,
+        }
+    }
+}
+
+fn k_v() -> f64 {
+    1100.0
+}
+
+fn k_phi() -> f64 {
+    50.0
+}
+
+fn two_hz() -> f64 {
+    2.0
+}
+
+fn ki_v() -> f64 {
+    500.0
+}
+
+fn ki_phi() -> f64 {
+    5.0
+}
+
+/// `kind: proportional`: eq 5.2 and 5.4 with the gains of ch 5.2.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProportionalConfig {
+    /// Speed gain `K_v`, V per (m/s). Default 1100 (ch 5.2).
+    #[serde(default = "k_v")]
+    pub speed_gain_v_per_mps: f64,
+    /// Heading gain `K_phi`, V per rad. Default 50 (ch 5.2).
+    #[serde(default = "k_phi")]
+    pub heading_gain_v_per_rad: f64,
+    /// The steady-state amplitude map `A_ss(v_ref)`. Default eq 5.3.
+    #[serde(default)]
+    pub steady_amplitude: SteadyAmplitudeConfig,
+    /// Which way a positive bias turns the vehicle. Default `positive` (eq 6.5).
+    #[serde(default)]
+    pub heading_response: HeadingResponse,
+    /// Voltage limits. Default: amplitude 0..5 V, peak `|A| + |B|` 5 V (ch 5).
+    #[serde(default)]
+    pub limits: LimitsConfig,
+    /// Frequency of the fin voltage, Hz. Default 2.
+    #[serde(default = "two_hz")]
+    pub frequency_hz: f64,
+}
+
+impl Default for ProportionalConfig {
+    fn default() -> Self {
+        ProportionalConfig {
+            speed_gain_v_per_mps: k_v(),
+            heading_gain_v_per_rad: k_phi(),
+            steady_amplitude: SteadyAmplitudeConfig::default(),
+            heading_response: HeadingResponse::default(),
+            limits: LimitsConfig::default(),
+            frequency_hz: two_hz(),
+        }
+    }
+}
+
+/// `kind: pi`: the PI variant used for path following in ch 7 (same proportional gains and
+/// feed-forward as ch 5, plus integral action with conditional-integration anti-windup).
+///
+/// The seed does not print its integral gains; the defaults here remove the steady error of
+/// the ch 5 laws on the printed plant (eq 8.2-8.4) without overshoot beyond 10 %.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PiConfig {
+    /// Speed gain `K_v`, V per (m/s). Default 1100.
+    #[serde(default = "k_v")]
+    pub speed_gain_v_per_mps: f64,
+    /// Speed integral gain, V per m (V per (m/s) per s). Default 500.
+    #[serde(default = "ki_v")]
+    pub speed_integral_gain_v_per_m: f64,
+    /// Heading gain `K_phi`, V per rad. Default 50.
+    #[serde(default = "k_phi")]
+    pub heading_gain_v_per_rad: f64,
+    /// Heading integral gain, V per (rad s). Default 5.
+    #[serde(default = "ki_phi")]
+    pub heading_integral_gain_v_per_rad_s: f64,
+    /// The steady-state amplitude map. Default eq 5.3.
+    #[serde(default)]
+    pub steady_amplitude: SteadyAmplitudeConfig,
+    /// Which way a positive bias turns the vehicle. Default `positive`.
+    #[serde(default)]
+    pub heading_response: HeadingResponse,
+    /// Voltage limits. Default: amplitude 0..5 V, peak 5 V.
+    #[serde(default)]
+    pub limits: LimitsConfig,
+    /// Frequency of the fin voltage, Hz. Default 2.
+    #[serde(default = "two_hz")]
+    pub frequency_hz: f64,
+}
+
+impl Default for PiConfig {
+    fn default() -> Self {
+        PiConfig {
+            speed_gain_v_per_mps: k_v(),
+            speed_integral_gain_v_per_m: ki_v(),
+            heading_gain_v_per_rad: k_phi(),
+            heading_integral_gain_v_per_rad_s: ki_phi(),
+            steady_amplitude: SteadyAmplitudeConfig::default(),
+            heading_response: HeadingResponse::default(),
+            limits: LimitsConfig::default(),
+            frequency_hz: two_hz(),
+        }
+    }
+}
+
+/// The gains both kinds reduce to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedYawGains {
+    /// `K_v`, V/(m/s).
+    pub kp_speed: f64,
+    /// Integral speed gain, V/m.
+    pub ki_speed: f64,
+    /// `K_phi`, V/rad.
+    pub kp_heading: f64,
+    /// Integral heading gain, V/(rad s).
+    pub ki_heading: f64,
+    /// The feed-forward map.
+    pub steady: SteadyAmplitudeConfig,
+    /// +1 or -1.
+    pub heading_sign: f64,
+    /// Limits.
+    pub limits: LimitsConfig,
+    /// Fin frequency, Hz.
+    pub frequency_hz: f64,
+}
+
+impl SpeedYawGains {
+    /// Validates; `field` is the section path (`controller`).
+    pub fn validate(&self, field: &str) -> Result<(), ControlError> {
+        require_non_negative(&format!("{field}.speed_gain_v_per_mps"), self.kp_speed)?;
+        require_non_negative(&format!("{field}.speed_integral_gain_v_per_m"), self.ki_speed)?;
+        require_non_negative(&format!("{field}.heading_gain_v_per_rad"), self.kp_heading)?;
+        require_non_negative(&format!("{field}.heading_integral_gain_v_per_rad_s"), self.ki_heading)?;
+        require_positive(&format!("{field}.frequency_hz"), self.frequency_hz)?;
+        require_finite(&format!("{field}.frequency_hz"), self.frequency_hz)?;
+        self.steady.validate(&format!("{field}.steady_amplitude"))?;
+        self.limits.validate(&format!("{field}.limits"))
+    }
+}
+
+impl From<&ProportionalConfig> for SpeedYawGains {
+    fn from(c: &ProportionalConfig) -> Self {
+        SpeedYawGains {
+            kp_speed: c.speed_gain_v_per_mps,
+            ki_speed: 0.0,
+            kp_heading: c.heading_gain_v_per_rad,
+            ki_heading: 0.0,
+            steady: c.steady_amplitude.clone(),
+            heading_sign: c.heading_response.sign(),
+            limits: c.limits,
+            frequency_hz: c.frequency_hz,
+        }
+    }
+}
+
+impl From<&PiConfig> for SpeedYawGains {
+    fn from(c: &PiConfig) -> Self {
+        SpeedYawGains {
+            kp_speed: c.speed_gain_v_per_mps,
+            ki_speed: c.speed_integral_gain_v_per_m,
+            kp_heading: c.heading_gain_v_per_rad,
+            ki_heading: c.heading_integral_gain_v_per_rad_s,
+            steady: c.steady_amplitude.clone(),
+            heading_sign: c.heading_response.sign(),
+            limits: c.limits,
+            frequency_hz: c.frequency_hz,
+        }
+    }
+}
