@@ -15,5 +15,8 @@ pub mod lti;
 pub mod plant;
 pub mod controller;
 pub mod speed_yaw;
+pub mod closed_loop;
+pub mod metrics;
+pub mod reference;
 
 pub use error::{require_finite, require_non_negative, require_positive, ControlError};

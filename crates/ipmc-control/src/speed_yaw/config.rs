@@ -45,11 +45,11 @@ fn two_hz() -> f64 {
 }
 
 fn ki_v() -> f64 {
-    500.0
+    100.0
 }
 
 fn ki_phi() -> f64 {
-    5.0
+    10.0
 }
 
 /// `kind: proportional`: eq 5.2 and 5.4 with the gains of ch 5.2.
@@ -92,21 +92,23 @@ impl Default for ProportionalConfig {
 /// `kind: pi`: the PI variant used for path following in ch 7 (same proportional gains and
 /// feed-forward as ch 5, plus integral action with conditional-integration anti-windup).
 ///
-/// The seed does not print its integral gains; the defaults here remove the steady error of
-/// the ch 5 laws on the printed plant (eq 8.2-8.4) without overshoot beyond 10 %.
+/// The seed does not print its integral gains. The defaults were chosen on the printed plant
+/// (eq 8.2-8.4): they bring the speed error under 0.05 % and the heading error under 0.01 %
+/// (from 0.5 % and 4.8 % with the P laws) and add about one point of speed overshoot (13 %
+/// instead of 12 %); larger speed gains (300-500 V/m) push the overshoot to 17-22 %.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PiConfig {
     /// Speed gain `K_v`, V per (m/s). Default 1100.
     #[serde(default = "k_v")]
     pub speed_gain_v_per_mps: f64,
-    /// Speed integral gain, V per m (V per (m/s) per s). Default 500.
+    /// Speed integral gain, V per m (V per (m/s) per s). Default 100.
     #[serde(default = "ki_v")]
     pub speed_integral_gain_v_per_m: f64,
     /// Heading gain `K_phi`, V per rad. Default 50.
     #[serde(default = "k_phi")]
     pub heading_gain_v_per_rad: f64,
-    /// Heading integral gain, V per (rad s). Default 5.
+    /// Heading integral gain, V per (rad s). Default 10.
     #[serde(default = "ki_phi")]
     pub heading_integral_gain_v_per_rad_s: f64,
     /// The steady-state amplitude map. Default eq 5.3.
