@@ -15,6 +15,7 @@ pub mod lti;
 pub mod plant;
 pub mod controller;
 pub mod speed_yaw;
+pub mod decoupling;
 pub mod closed_loop;
 pub mod metrics;
 pub mod reference;
