@@ -73,7 +73,7 @@ impl Preset {
                 ..base
             },
             Preset::BenchStripRelaxing => ModelConfig {
-                electrical: ElectricalParams::table_4_3(),
+                electrical: ElectricalParams::vehicle_calibrated(),
                 ..Preset::BenchStrip.config()
             },
             Preset::Strip35 => {
@@ -96,8 +96,9 @@ impl Preset {
     }
 }
 
-/// The moment calibration factor applied to Table 4.3's `K_u` by default (docs/model.md,
-/// "Calibration").
+/// The default of `model.moment_scale`: 1, the constants are used as given (the seed's
+/// `K_u` calibration lives in [`crate::params::K_U_CALIBRATION`], inside the default
+/// electrical constants, so that a user's own identified `K_u` is not rescaled).
 pub const DEFAULT_MOMENT_SCALE: f64 = 1.0;
 
 fn default_elements() -> usize {
@@ -143,8 +144,8 @@ pub struct ModelConfig {
     /// Default true.
     #[serde(default = "default_true")]
     pub velocity_terms: bool,
-    /// Multiplies the moment path `K_u` of every element (calibration, docs/model.md).
-    /// Default [`DEFAULT_MOMENT_SCALE`].
+    /// Multiplies the moment path `K_u` of every element (a what-if knob; the diagnosis
+    /// effect `moment_gain` uses it). Default 1.
     #[serde(default = "default_moment_scale")]
     pub moment_scale: f64,
     /// Gauss-Legendre points per element for the mass matrix and the fluid forces

@@ -68,6 +68,7 @@ pub struct VehicleModel {
     head: Option<Head>,
     water: Option<Water>,
     velocity_terms: bool,
+    polarity: f64,
     effects: Vec<Arc<dyn Effect>>,
     fin_point_effects: bool,
     source: Arc<dyn VoltageSource>,
@@ -132,6 +133,15 @@ impl VehicleModel {
             rho_kg_m: config.fin.mass_per_length_kg_m(),
             width_m: config.fin.width_m,
             velocity_terms: config.velocity_terms,
+            // On the vehicle the strip is mounted with the face that becomes the anode
+            // under a positive voltage on the head's left: the fin points backwards, so
+            // its local +y is the head's right, and the moment's sign is flipped. A
+            // positive bias then bends the fin to the left and turns the vehicle
+            // counterclockwise, the positive heading gain of eq 6.5.
+            polarity: match layout {
+                Layout::Clamped => 1.0,
+                Layout::Vehicle { .. } => -1.0,
+            },
             kin,
             electro,
             stiffness,
@@ -311,7 +321,7 @@ impl VehicleModel {
             );
             let kq = k * qi;
             force[c] -= kq.x;
-            force[c + 1] -= kq.y - self.moments[i];
+            force[c + 1] -= kq.y - self.polarity * self.moments[i];
         }
         if !self.effects.is_empty() {
             let ctx = ForceContext {

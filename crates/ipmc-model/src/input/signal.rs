@@ -101,9 +101,15 @@ pub enum InputConfig {
     /// CSV by the command-line tool).
     Series {
         /// Sample times, s, strictly increasing.
+        #[serde(default)]
         t_s: Vec<f64>,
         /// Voltages, V.
+        #[serde(default)]
         voltage_v: Vec<f64>,
+        /// A CSV file with columns `t_s, voltage_v` to read the samples from instead; the
+        /// command-line tool loads it (relative to the scenario file) before the run.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        file: Option<String>,
         /// Saturation limit, V. Default 5.
         #[serde(default = "default_limit_v")]
         limit_v: f64,
@@ -297,7 +303,17 @@ impl InputConfig {
                     }
                 }
             }
-            InputConfig::Series { t_s, voltage_v, .. } => {
+            InputConfig::Series {
+                t_s,
+                voltage_v,
+                file,
+                ..
+            } => {
+                if let (Some(f), true) = (file, t_s.is_empty()) {
+                    return Err(ModelError::InvalidInput(format!(
+                        "{prefix}.file `{f}` has not been loaded (load it into t_s and voltage_v first)"
+                    )));
+                }
                 if t_s.is_empty() || t_s.len() != voltage_v.len() {
                     return Err(ModelError::invalid(
                         format!("{prefix}.t_s"),
@@ -394,6 +410,7 @@ mod tests {
         let r = InputConfig::Series {
             t_s: vec![0.0, 1.0, 2.0],
             voltage_v: vec![0.0, 2.0, 1.0],
+            file: None,
             limit_v: 5.0,
         };
         assert!((r.voltage(0.5) - 1.0).abs() < 1e-12);
@@ -403,6 +420,7 @@ mod tests {
         let bad = InputConfig::Series {
             t_s: vec![0.0, 0.0],
             voltage_v: vec![0.0, 2.0],
+            file: None,
             limit_v: 5.0,
         };
         assert!(bad

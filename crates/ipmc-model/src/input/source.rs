@@ -15,6 +15,11 @@ pub trait VoltageSource: std::fmt::Debug + Send + Sync {
     fn breakpoints(&self) -> Vec<f64> {
         Vec::new()
     }
+
+    /// The flapping frequency, where the source has one (used for averaging windows).
+    fn frequency_hz(&self) -> Option<f64> {
+        None
+    }
 }
 
 impl VoltageSource for InputConfig {
@@ -25,6 +30,14 @@ impl VoltageSource for InputConfig {
 
     fn breakpoints(&self) -> Vec<f64> {
         InputConfig::breakpoints(self)
+    }
+
+    fn frequency_hz(&self) -> Option<f64> {
+        match self {
+            InputConfig::Sine { frequency_hz, .. } => Some(*frequency_hz),
+            InputConfig::Schedule { segments, .. } => segments.last().map(|s| s.frequency_hz),
+            _ => None,
+        }
     }
 }
 
@@ -41,6 +54,10 @@ impl VoltageSource for Vec<InputConfig> {
         b.sort_by(f64::total_cmp);
         b.dedup();
         b
+    }
+
+    fn frequency_hz(&self) -> Option<f64> {
+        self.iter().find_map(|s| VoltageSource::frequency_hz(s))
     }
 }
 
@@ -64,6 +81,10 @@ impl VoltageSource for SineDrive {
             + self.amplitude_v * (std::f64::consts::TAU * self.frequency_hz * t_s).sin())
         .clamp(-self.limit_v, self.limit_v);
         out.iter_mut().for_each(|o| *o = v);
+    }
+
+    fn frequency_hz(&self) -> Option<f64> {
+        Some(self.frequency_hz)
     }
 }
 

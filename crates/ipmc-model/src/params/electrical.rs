@@ -21,8 +21,9 @@ pub struct ElectricalParams {
     /// Charging time constant `tau_Q = R1 C`, seconds. Default 1.5251 (Table 4.3).
     #[serde(default = "defaults::tau_q_s")]
     pub tau_q_s: f64,
-    /// Moment per charge `K_u` of the whole strip, N m per coulomb. Default 3.3012e-4
-    /// (Table 4.3; see docs/model.md for the calibration factor applied on top of it).
+    /// Moment per charge `K_u` of the whole strip, N m per coulomb. Default 1.9147e-5:
+    /// Table 4.3's 3.3012e-4 times the calibration factor [`K_U_CALIBRATION`] that makes
+    /// the vehicle reproduce the seed's speed map (docs/model.md, "Calibration").
     #[serde(default = "defaults::k_u_nm_per_c")]
     pub k_u_nm_per_c: f64,
     /// Moment time constant `tau_u`, seconds. Default 1.5129 (Table 4.3).
@@ -45,7 +46,7 @@ mod defaults {
         1.5251
     }
     pub fn k_u_nm_per_c() -> f64 {
-        3.3012e-4
+        super::TABLE_4_3_K_U * super::K_U_CALIBRATION
     }
     pub fn tau_u_s() -> f64 {
         1.5129
@@ -55,20 +56,38 @@ mod defaults {
     }
 }
 
+/// `K_u` of Table 4.3 as printed, N m per coulomb.
+pub const TABLE_4_3_K_U: f64 = 3.3012e-4;
+
+/// The factor on Table 4.3's `K_u` that makes the tethered vehicle's steady speeds match the
+/// seed's 2.5, 3.5 and 4 V points (eq 5.3, 6.1, 6.2) in the least-squares sense of the log
+/// speeds. As printed, `K_u` bends the 4.3 cm fin by about 7.8 rad at 4 V and 2 Hz: the fin
+/// curls and the vehicle spins. See docs/model.md, "Calibration".
+pub const K_U_CALIBRATION: f64 = 0.058;
+
 impl Default for ElectricalParams {
     fn default() -> Self {
-        Self::table_4_3()
+        Self::vehicle_calibrated()
     }
 }
 
 impl ElectricalParams {
-    /// The vehicle's strip, identified with relaxation (Table 4.3).
+    /// The vehicle's strip with Table 4.3's `K_u` calibrated to the seed's speed map (the
+    /// default).
+    pub fn vehicle_calibrated() -> Self {
+        Self {
+            k_u_nm_per_c: defaults::k_u_nm_per_c(),
+            ..Self::table_4_3()
+        }
+    }
+
+    /// The vehicle's strip, identified with relaxation (Table 4.3), exactly as printed.
     pub fn table_4_3() -> Self {
         Self {
             r2_ohm: defaults::r2_ohm(),
             capacitance_f: defaults::capacitance_f(),
             tau_q_s: defaults::tau_q_s(),
-            k_u_nm_per_c: defaults::k_u_nm_per_c(),
+            k_u_nm_per_c: TABLE_4_3_K_U,
             tau_u_s: defaults::tau_u_s(),
             tau_u2_s: defaults::tau_u2_s(),
         }

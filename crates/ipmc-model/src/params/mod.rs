@@ -8,7 +8,7 @@ mod fin;
 mod head;
 mod hydro;
 
-pub use electrical::ElectricalParams;
+pub use electrical::{ElectricalParams, K_U_CALIBRATION, TABLE_4_3_K_U};
 pub use fin::FinParams;
 pub use head::HeadParams;
 pub use hydro::{poly_eval, HydroParams};
