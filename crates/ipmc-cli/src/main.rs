@@ -4,6 +4,8 @@
 //! line, installs the Ctrl-C handler and turns errors into a message and an exit code.
 
 mod commands;
+mod scenario;
+mod svg;
 mod table;
 mod yaml;
 
