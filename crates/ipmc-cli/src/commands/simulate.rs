@@ -1,12 +1,333 @@
-//! `ipmc simulate` (being written; see the issue tracker).
+//! `ipmc simulate`: run a scenario (the vehicle of ch 4 or the clamped strip of ch 3) and
+//! write what a tank experiment would record: CSV with units in the column names, an MCAP
+//! file for Foxglove or PlotJuggler, an SVG overview, and a summary on stdout.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context;
+use ipmc_model::sim::{Simulator, Summary};
+use ipmc_model::{ModelKind, Sample, VoltageSource};
+
+use crate::scenario::{self, Scenario};
+use crate::table::TableWriter;
 
 /// Options of `ipmc simulate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(after_help = "Examples:
+  ipmc simulate                                   # embedded default: Tables 4.1-4.3 vehicle, 4 V, 2 Hz, 60 s
+  ipmc simulate scenarios/vehicle-5v.yaml --out run.csv --mcap run.mcap
+  ipmc simulate scenarios/cantilever-4v.yaml --set model.elements=3 --svg tip.svg
+  ipmc simulate --duration 20 --set input.amplitude_v=3 --set model.velocity_terms=false
+
+Scenario keys are documented in docs/scenarios.md; every field has the seed's default.")]
+pub struct Args {
+    /// Scenario YAML file; without it the embedded default scenario runs.
+    pub scenario: Option<PathBuf>,
+    /// Write the samples as CSV (units in the column names).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Write an MCAP log (pose, fin shape, scalar series) for Foxglove or PlotJuggler.
+    #[arg(long, value_name = "FILE")]
+    pub mcap: Option<PathBuf>,
+    /// Write an SVG overview plot.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Override the scenario's duration, seconds.
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Override any scenario field, e.g. `--set model.elements=3` (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub sets: Vec<String>,
+    /// Print only the summary's numbers, no banner.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The columns written for a vehicle run.
+const VEHICLE_COLUMNS: [&str; 13] = [
+    "t_s",
+    "x_m",
+    "y_m",
+    "heading_rad",
+    "speed_mps",
+    "voltage_v",
+    "tip_x_m",
+    "tip_y_m",
+    "current_a",
+    "moment_nm",
+    "yaw_rate_rad_s",
+    "tip_body_x_m",
+    "tip_body_y_m",
+];
+
+fn vehicle_row(s: &Sample) -> Vec<f64> {
+    vec![
+        s.t_s,
+        s.x_m,
+        s.y_m,
+        s.heading_rad,
+        s.speed_mps,
+        s.voltage_v,
+        s.tip.x,
+        s.tip.y,
+        s.current_a,
+        s.moment_nm,
+        s.yaw_rate_rad_s,
+        s.tip_body.x,
+        s.tip_body.y,
+    ]
+}
+
+fn cantilever_columns(n: usize) -> Vec<String> {
+    let mut c: Vec<String> = [
+        "t_s",
+        "voltage_v",
+        "current_a",
+        "moment_nm",
+        "tip_x_m",
+        "tip_y_m",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for k in 0..=n {
+        c.push(format!("node{k}_x_m"));
+        c.push(format!("node{k}_y_m"));
+    }
+    c
+}
+
+fn cantilever_row(s: &Sample) -> Vec<f64> {
+    let mut r = vec![
+        s.t_s,
+        s.voltage_v,
+        s.current_a,
+        s.moment_nm,
+        s.tip.x,
+        s.tip.y,
+    ];
+    for p in &s.nodes {
+        r.push(p.x);
+        r.push(p.y);
+    }
+    r
+}
 
 /// Runs `ipmc simulate`.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`ipmc simulate` is not available in this build yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut sc = scenario::load(args.scenario.as_deref(), &args.sets)?;
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0) {
+            anyhow::bail!("--duration {d}: the duration must be a positive number of seconds");
+        }
+        sc.file.duration_s = d;
+    }
+    let kind = sc.model.kind;
+    let n = sc.model.elements;
+    let columns: Vec<String> = match kind {
+        ModelKind::Vehicle => VEHICLE_COLUMNS.iter().map(|s| s.to_string()).collect(),
+        ModelKind::Cantilever => cantilever_columns(n),
+    };
+    let column_refs: Vec<&str> = columns.iter().map(String::as_str).collect();
+    let mut csv = match &args.out {
+        Some(p) => Some(
+            TableWriter::create_with_comments(
+                p,
+                &[
+                    format!("ipmc simulate {}", sc.source).as_str(),
+                    format!("scenario: {}", sc.name()).as_str(),
+                ],
+                &column_refs,
+            )
+            .with_context(|| format!("creating {}", p.display()))?,
+        ),
+        None => None,
+    };
+    let input: Arc<dyn VoltageSource> = match &sc.file.segments {
+        Some(segs) => Arc::new(segs.clone()),
+        None => Arc::new(sc.file.input.clone()),
+    };
+    let frequency_hz = input.frequency_hz().unwrap_or(2.0);
+    let mut sim = Simulator::new(&sc.model, vec![], &sc.file.solver, input)?;
+    let rate = sc.file.output.sample_rate_hz;
+    let duration = sc.file.duration_s;
+    let mut samples: Vec<Sample> = Vec::with_capacity((duration * rate) as usize + 2);
+    let started = Instant::now();
+    let mut write_err: Option<anyhow::Error> = None;
+    let mut t = 0.0;
+    // Advance in one-second chunks so long runs can report progress and stop cleanly.
+    let mut outcome: anyhow::Result<()> = Ok(());
+    while t < duration {
+        let next = (t + 1.0).min(duration);
+        let res = sim.advance_sampled(next, Some(rate), &mut |s| {
+            if let Some(w) = csv.as_mut() {
+                let row = match kind {
+                    ModelKind::Vehicle => vehicle_row(s),
+                    ModelKind::Cantilever => cantilever_row(s),
+                };
+                if let Err(e) = w.write_row(&row) {
+                    write_err.get_or_insert(e.into());
+                }
+            }
+            samples.push(s.clone());
+        });
+        if let Err(e) = res {
+            outcome = Err(anyhow::Error::new(e).context(format!(
+                "the simulation of {} failed; the samples up to t = {:.3} s were written",
+                sc.name(),
+                sim.t_s()
+            )));
+            break;
+        }
+        if let Some(e) = write_err.take() {
+            outcome = Err(e);
+            break;
+        }
+        t = next;
+    }
+    let wall = started.elapsed();
+    if let Some(w) = csv {
+        w.finish()?;
+    }
+    outcome?;
+    let summary = Summary::from_samples(&samples, frequency_hz, wall, sim.stats());
+    print_summary(&sc, &summary, &args, &samples);
+    if let Some(p) = &args.svg {
+        let svg = overview_svg(&sc, &samples);
+        crate::svg::save_svg(p, &svg)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(sc: &Scenario, s: &Summary, args: &Args, samples: &[Sample]) {
+    if !args.quiet {
+        println!("ipmc simulate: {}", sc.name());
+        println!(
+            "  model     {:?}, {} elements, {:?}; solver {:?} rtol {:e}",
+            sc.model.kind,
+            sc.model.elements,
+            sc.model.medium(),
+            sc.file.solver.method,
+            sc.file.solver.rtol
+        );
+    }
+    println!(
+        "  time      {:.1} s simulated in {:.3} s ({:.0}x real time), {} steps",
+        s.duration_s, s.wall_s, s.real_time_factor, s.steps
+    );
+    match sc.model.kind {
+        ModelKind::Vehicle => {
+            println!(
+                "  speed     mean {:.3} mm/s, net forward {:.3} mm/s over the last {:.1} s (ripple +/-{:.3} mm/s)",
+                s.mean_speed_mps * 1e3,
+                s.net_speed_mps * 1e3,
+                s.window_s,
+                s.speed_ripple_mps * 1e3
+            );
+            println!(
+                "  heading   final {:.2} deg, rate {:.3} deg/s",
+                s.final_heading_rad.to_degrees(),
+                s.heading_rate_rad_s.to_degrees()
+            );
+            println!(
+                "  fin       tip amplitude {:.2} mm in the head frame; travelled {:.1} mm",
+                s.tip_amplitude_m * 1e3,
+                s.displacement_m * 1e3
+            );
+        }
+        ModelKind::Cantilever => {
+            if let Some(last) = samples.last() {
+                let ymax = samples.iter().map(|p| p.tip.y).fold(f64::MIN, f64::max);
+                let ymin = samples.iter().map(|p| p.tip.y).fold(f64::MAX, f64::min);
+                println!(
+                    "  tip       final ({:.3}, {:.3}) mm, y range [{:.3}, {:.3}] mm",
+                    last.tip.x * 1e3,
+                    last.tip.y * 1e3,
+                    ymin * 1e3,
+                    ymax * 1e3
+                );
+            }
+        }
+    }
+    let mut wrote = Vec::new();
+    if let Some(p) = &args.out {
+        wrote.push(format!("{} ({} rows)", p.display(), samples.len()));
+    }
+    if let Some(p) = &args.mcap {
+        wrote.push(p.display().to_string());
+    }
+    if let Some(p) = &args.svg {
+        wrote.push(p.display().to_string());
+    }
+    if !wrote.is_empty() {
+        println!("  wrote     {}", wrote.join(", "));
+    }
+}
+
+fn overview_svg(sc: &Scenario, samples: &[Sample]) -> String {
+    use crate::svg::{Figure, Plot, Series};
+    let t: Vec<f64> = samples.iter().map(|s| s.t_s).collect();
+    let col = |f: &dyn Fn(&Sample) -> f64| -> Vec<f64> { samples.iter().map(f).collect() };
+    let fig = Figure::new(&sc.name());
+    let fig = match sc.model.kind {
+        ModelKind::Vehicle => fig
+            .with(Plot::new("Path", "x (mm)", "y (mm)").with(Series::from_xy(
+                "centre of mass",
+                &col(&|s| s.x_m * 1e3),
+                &col(&|s| s.y_m * 1e3),
+                crate::svg::Style::Line,
+            )))
+            .with(
+                Plot::new("Speed", "t (s)", "speed (mm/s)").with(Series::from_xy(
+                    "v_h",
+                    &t,
+                    &col(&|s| s.speed_mps * 1e3),
+                    crate::svg::Style::Line,
+                )),
+            )
+            .with(
+                Plot::new("Heading", "t (s)", "heading (deg)").with(Series::from_xy(
+                    "Phi_1",
+                    &t,
+                    &col(&|s| s.heading_rad.to_degrees()),
+                    crate::svg::Style::Line,
+                )),
+            )
+            .with(
+                Plot::new("Drive", "t (s)", "voltage (V)").with(Series::from_xy(
+                    "V",
+                    &t,
+                    &col(&|s| s.voltage_v),
+                    crate::svg::Style::Line,
+                )),
+            ),
+        ModelKind::Cantilever => fig
+            .with(
+                Plot::new("Tip position", "t (s)", "tip (mm)")
+                    .with(Series::from_xy(
+                        "tip x",
+                        &t,
+                        &col(&|s| s.tip.x * 1e3),
+                        crate::svg::Style::Line,
+                    ))
+                    .with(Series::from_xy(
+                        "tip y",
+                        &t,
+                        &col(&|s| s.tip.y * 1e3),
+                        crate::svg::Style::Line,
+                    )),
+            )
+            .with(
+                Plot::new("Moment", "t (s)", "moment (mN m)").with(Series::from_xy(
+                    "u_1",
+                    &t,
+                    &col(&|s| s.moment_nm * 1e3),
+                    crate::svg::Style::Line,
+                )),
+            ),
+    };
+    fig.to_svg()
 }

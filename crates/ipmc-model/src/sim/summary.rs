@@ -14,6 +14,9 @@ pub struct Summary {
     pub window_s: f64,
     /// Time average of the speed `v_h` (eq 5.1) over the window, m/s.
     pub mean_speed_mps: f64,
+    /// Distance between the centre of mass at the window's start and end over the window's
+    /// length, m/s: the forward progress, without the sway that `v_h` also counts.
+    pub net_speed_mps: f64,
     /// Half the peak-to-peak speed over the window, m/s (the ripple of fig 5.3).
     pub speed_ripple_mps: f64,
     /// Mean yaw rate over the window, rad/s.
@@ -74,6 +77,12 @@ impl Summary {
             }
             _ => 0.0,
         };
+        let net_speed_mps = match (win.first(), win.last()) {
+            (Some(a), Some(b)) if b.t_s > a.t_s => {
+                ((b.x_m - a.x_m).powi(2) + (b.y_m - a.y_m).powi(2)).sqrt() / (b.t_s - a.t_s)
+            }
+            _ => 0.0,
+        };
         let displacement_m = match (samples.first(), samples.last()) {
             (Some(a), Some(b)) => ((b.x_m - a.x_m).powi(2) + (b.y_m - a.y_m).powi(2)).sqrt(),
             _ => 0.0,
@@ -82,6 +91,7 @@ impl Summary {
         Self {
             window_s,
             mean_speed_mps: mean(&|s| s.speed_mps),
+            net_speed_mps,
             speed_ripple_mps: half_range(&|s| s.speed_mps),
             heading_rate_rad_s,
             final_heading_rad: samples.last().map(|s| s.heading_rad).unwrap_or(0.0),

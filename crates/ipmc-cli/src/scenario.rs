@@ -1,0 +1,314 @@
+//! Scenario files: what to simulate (`model:` over an optional `preset:`), how to drive it
+//! (`input:`), for how long, how to integrate and how often to record.
+//!
+//! Loading is two-pass so that every mistake is located: the file is first parsed into the
+//! typed [`ScenarioFile`] (unknown keys and wrong types are reported with file, line, column
+//! and field path by `crate::yaml`); then the `model:` mapping is laid over the preset's
+//! values, so a scenario only states what differs from the seed's tables, and `--set`
+//! overrides are applied to the same tree. Physical validation errors name the field and
+//! its line.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context};
+use ipmc_model::solver::SolverOptions;
+use ipmc_model::{InputConfig, ModelConfig, Preset};
+use serde::{Deserialize, Serialize};
+use serde_yaml::Value;
+
+use crate::yaml::{field_error, parse_yaml};
+
+/// The embedded default scenario: the tethered vehicle of Tables 4.1-4.3 at 4 V, 2 Hz, 60 s.
+pub const DEFAULT_SCENARIO: &str = include_str!("../../../scenarios/vehicle-4v.yaml");
+
+fn default_duration_s() -> f64 {
+    60.0
+}
+fn default_sample_rate_hz() -> f64 {
+    50.0
+}
+
+/// How often samples are recorded.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Output sample rate, Hz, independent of the integrator's step. Default 50.
+    #[serde(default = "default_sample_rate_hz")]
+    pub sample_rate_hz: f64,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            sample_rate_hz: default_sample_rate_hz(),
+        }
+    }
+}
+
+/// A scenario file as written.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// A short name shown in summaries and plots.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Free text: what the scenario reproduces (figure, table).
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The parameter set `model:` starts from: `tethered` (default), `autonomous`,
+    /// `bench-strip`, `bench-strip-relaxing`, `strip-3-5`.
+    #[serde(default)]
+    pub preset: Option<Preset>,
+    /// Model fields that differ from the preset.
+    #[serde(default)]
+    pub model: ModelConfig,
+    /// The drive voltage of every element. Default: 4 V, 2 Hz sine.
+    #[serde(default)]
+    pub input: InputConfig,
+    /// Per-element drives for a segmented actuator (one entry per element); overrides
+    /// `input`.
+    #[serde(default)]
+    pub segments: Option<Vec<InputConfig>>,
+    /// Simulated time, s. Default 60.
+    #[serde(default = "default_duration_s")]
+    pub duration_s: f64,
+    /// Output sampling.
+    #[serde(default)]
+    pub output: OutputConfig,
+    /// Integrator settings.
+    #[serde(default)]
+    pub solver: SolverOptions,
+}
+
+/// A loaded, merged and validated scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Where it came from (`<embedded default>` for the built-in one).
+    pub source: String,
+    /// The file as parsed, with preset-merged model.
+    pub file: ScenarioFile,
+    /// The final model configuration.
+    pub model: ModelConfig,
+}
+
+impl Scenario {
+    /// The scenario's display name.
+    pub fn name(&self) -> String {
+        self.file
+            .name
+            .clone()
+            .unwrap_or_else(|| self.source.clone())
+    }
+}
+
+/// Loads a scenario from `path` (or the embedded default), applies `--set key.path=value`
+/// overrides and an optional duration override, merges the preset and validates.
+pub fn load(path: Option<&Path>, sets: &[String]) -> anyhow::Result<Scenario> {
+    let (text, source, base_dir) = match path {
+        Some(p) => (
+            crate::yaml::read_text(p)?,
+            p.display().to_string(),
+            p.parent().map(Path::to_path_buf).unwrap_or_default(),
+        ),
+        None => (
+            DEFAULT_SCENARIO.to_string(),
+            "<embedded default scenario>".to_string(),
+            PathBuf::from("."),
+        ),
+    };
+    // Pass 1: structure, with located errors.
+    let _checked: ScenarioFile = parse_yaml(&text, &source)?;
+    // Pass 2: the value tree, overrides, preset merge.
+    let mut tree: Value =
+        serde_yaml::from_str(&text).with_context(|| format!("reading {source}"))?;
+    if tree.is_null() {
+        tree = Value::Mapping(Default::default());
+    }
+    for s in sets {
+        apply_set(&mut tree, s)?;
+    }
+    let preset = match tree.get("preset") {
+        Some(v) => serde_yaml::from_value::<Preset>(v.clone())
+            .map_err(|e| anyhow!("{source}: `preset`: {e}; valid presets: {}", preset_names()))?,
+        None => Preset::Tethered,
+    };
+    let mut model_tree = serde_yaml::to_value(preset.config())?;
+    if let Some(user) = tree.get("model") {
+        merge(&mut model_tree, user);
+    }
+    if let Value::Mapping(m) = &mut tree {
+        m.insert(Value::from("model"), model_tree);
+    }
+    let mut file: ScenarioFile = serde_yaml::from_value(tree)
+        .map_err(|e| anyhow!("{source}: after applying --set overrides: {e}"))?;
+    load_series(&mut file.input, &base_dir, &source)?;
+    if let Some(segs) = file.segments.as_mut() {
+        for s in segs.iter_mut() {
+            load_series(s, &base_dir, &source)?;
+        }
+    }
+    let model = file.model.clone();
+    let locate = |field: &str, msg: String| -> anyhow::Error {
+        if path.is_some() {
+            anyhow::Error::new(field_error(Path::new(&source), &text, field, &msg))
+        } else {
+            anyhow!("{source}: {field}: {msg}")
+        }
+    };
+    let validation = model
+        .validate()
+        .and_then(|_| file.input.validate("input"))
+        .and_then(|_| file.solver.validate())
+        .and_then(|_| ipmc_model::require_positive("duration_s", file.duration_s))
+        .and_then(|_| {
+            ipmc_model::require_positive("output.sample_rate_hz", file.output.sample_rate_hz)
+        });
+    if let Err(e) = validation {
+        let field = match &e {
+            ipmc_model::ModelError::InvalidParameter { field, .. } => field.clone(),
+            _ => "input".to_string(),
+        };
+        return Err(locate(&field, e.to_string()));
+    }
+    if let Some(segs) = &file.segments {
+        if segs.len() != model.elements {
+            return Err(locate(
+                "segments",
+                format!(
+                    "has {} entries but the model has {} elements; give one drive per element",
+                    segs.len(),
+                    model.elements
+                ),
+            ));
+        }
+        for (k, s) in segs.iter().enumerate() {
+            s.validate(&format!("segments[{k}]"))
+                .map_err(|e| locate(&format!("segments[{k}]"), e.to_string()))?;
+        }
+    }
+    Ok(Scenario {
+        source,
+        file,
+        model,
+    })
+}
+
+fn preset_names() -> String {
+    Preset::ALL
+        .iter()
+        .map(|(n, _)| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Lays `over` onto `base`, mapping by mapping; scalars and sequences replace.
+fn merge(base: &mut Value, over: &Value) {
+    match (base, over) {
+        (Value::Mapping(b), Value::Mapping(o)) => {
+            for (k, v) in o {
+                match b.get_mut(k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v.clone(),
+    }
+}
+
+/// Applies one `key.path=value` override; the value is parsed as YAML (`0.05`, `true`, `[1, 2]`).
+fn apply_set(tree: &mut Value, set: &str) -> anyhow::Result<()> {
+    let (key, raw) = set.split_once('=').ok_or_else(|| {
+        anyhow!("--set `{set}`: expected key.path=value, for example --set model.elements=3")
+    })?;
+    let value: Value = serde_yaml::from_str(raw)
+        .map_err(|e| anyhow!("--set `{set}`: the value is not valid YAML: {e}"))?;
+    let mut node = tree;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        if part.is_empty() {
+            return Err(anyhow!("--set `{set}`: empty component in the key path"));
+        }
+        let map = match node {
+            Value::Mapping(m) => m,
+            _ => {
+                return Err(anyhow!(
+                    "--set `{set}`: `{}` is not a section, cannot set `{part}` inside it",
+                    parts[..i].join(".")
+                ))
+            }
+        };
+        let k = Value::from(*part);
+        if i + 1 == parts.len() {
+            map.insert(k, value);
+            return Ok(());
+        }
+        node = map
+            .entry(k)
+            .or_insert_with(|| Value::Mapping(Default::default()));
+    }
+    Ok(())
+}
+
+/// Loads a `kind: series` input's `file:` (columns `t_s, voltage_v`) into its samples.
+fn load_series(input: &mut InputConfig, base_dir: &Path, source: &str) -> anyhow::Result<()> {
+    if let InputConfig::Series {
+        t_s,
+        voltage_v,
+        file: Some(f),
+        ..
+    } = input
+    {
+        let path = base_dir.join(&*f);
+        let table =
+            crate::table::read_table(&path).with_context(|| format!("{source}: input.file"))?;
+        table.require(&["t_s", "voltage_v"])?;
+        let t = table.time_column("t_s", 2)?;
+        let v = table.complete_column("voltage_v")?;
+        *t_s = t;
+        *voltage_v = v;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_default_is_the_tethered_vehicle_at_4_v() {
+        let s = load(None, &[]).unwrap();
+        assert_eq!(s.model, Preset::Tethered.config());
+        assert_eq!(s.file.duration_s, 60.0);
+        match s.file.input {
+            InputConfig::Sine {
+                amplitude_v,
+                frequency_hz,
+                ..
+            } => {
+                assert_eq!(amplitude_v, 4.0);
+                assert_eq!(frequency_hz, 2.0);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn set_overrides_and_preset_merge() {
+        let s = load(
+            None,
+            &["model.elements=3".into(), "model.fin.length_m=0.05".into()],
+        )
+        .unwrap();
+        assert_eq!(s.model.elements, 3);
+        assert_eq!(s.model.fin.length_m, 0.05);
+        // Other fin fields keep the preset's values.
+        assert_eq!(s.model.fin.width_m, 0.011);
+        let e = load(None, &["model.fin.length_m=-1".into()]).unwrap_err();
+        assert!(e.to_string().contains("model.fin.length_m"), "{e}");
+        let e = load(None, &["model.elements".into()]).unwrap_err();
+        assert!(e.to_string().contains("key.path=value"), "{e}");
+    }
+}
