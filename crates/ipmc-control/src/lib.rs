@@ -16,6 +16,7 @@ pub mod plant;
 pub mod controller;
 pub mod speed_yaw;
 pub mod decoupling;
+pub mod mrac;
 pub mod closed_loop;
 pub mod metrics;
 pub mod reference;

@@ -16,12 +16,24 @@ pub const MINREAL_TOL: f64 = 1e-9;
 
 /// An orthonormal basis (as columns) of `span{B, AB, A^2 B, ...}`.
 pub fn controllable_basis(a: &Mat, b: &Mat, rel_tol: f64) -> Mat {
+    krylov(a, b, rel_tol).0
+}
+
+/// The number of new directions each Krylov block `A^k B` adds; on the dual pair
+/// `(A^T, C^T)` the number of nonempty blocks before the basis is complete is the
+/// observability index of eq 8.7.
+pub fn krylov_block_sizes(a: &Mat, b: &Mat, rel_tol: f64) -> Vec<usize> {
+    krylov(a, b, rel_tol).1
+}
+
+fn krylov(a: &Mat, b: &Mat, rel_tol: f64) -> (Mat, Vec<usize>) {
     let n = a.nrows();
     let a_norm = a.norm().max(f64::MIN_POSITIVE);
     let b_norm = b.norm();
     let mut basis: Vec<DVector<f64>> = Vec::new();
+    let mut sizes = Vec::new();
     if n == 0 || b_norm == 0.0 {
-        return Mat::zeros(n, 0);
+        return (Mat::zeros(n, 0), sizes);
     }
     let mut candidates: Vec<DVector<f64>> = (0..b.ncols()).map(|j| b.column(j).into_owned()).collect();
     let mut threshold = rel_tol * b_norm;
@@ -42,6 +54,9 @@ pub fn controllable_basis(a: &Mat, b: &Mat, rel_tol: f64) -> Mat {
             }
         }
         candidates = added.iter().map(|q| a * q).collect();
+        if !added.is_empty() {
+            sizes.push(added.len());
+        }
         basis.extend(added);
         threshold = rel_tol * a_norm;
     }
@@ -49,7 +64,7 @@ pub fn controllable_basis(a: &Mat, b: &Mat, rel_tol: f64) -> Mat {
     for (k, q) in basis.iter().enumerate() {
         m.set_column(k, q);
     }
-    m
+    (m, sizes)
 }
 
 impl StateSpace {

@@ -196,13 +196,20 @@ impl StateSpace {
     }
 
     /// The observability index: the smallest `nu` for which `[C; ...; CA^{nu-1}]` has full
-    /// column rank `n` (eq 8.7), or `None` when the system is not observable.
+    /// column rank `n` (eq 8.7), or `None` when the system is not observable. The ranks are
+    /// taken from an orthogonal Krylov basis of `span{C^T, A^T C^T, ...}`, not from the powers
+    /// of A, which lose the slow modes next to a fast one (the pole at -1006 of eq 8.6).
     pub fn observability_index(&self, rel_tol: f64) -> Option<usize> {
         let n = self.order();
         if n == 0 {
             return Some(0);
         }
-        (1..=n).find(|&k| numerical_rank(&self.observability_matrix(k), rel_tol) == n)
+        let sizes = super::minreal::krylov_block_sizes(&self.a.transpose(), &self.c.transpose(), rel_tol);
+        if sizes.iter().sum::<usize>() == n {
+            Some(sizes.len())
+        } else {
+            None
+        }
     }
 
     /// The dual system `(A^T, C^T, B^T, D^T)`.
