@@ -4,6 +4,7 @@
 //! line, installs the Ctrl-C handler and turns errors into a message and an exit code.
 
 mod commands;
+mod mcap_log;
 mod scenario;
 mod svg;
 mod table;
