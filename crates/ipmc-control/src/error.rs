@@ -60,7 +60,11 @@ pub enum ControlError {
 
 impl ControlError {
     /// Shorthand for [`ControlError::InvalidParameter`].
-    pub fn invalid(field: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> Self {
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl ToString,
+        reason: impl Into<String>,
+    ) -> Self {
         ControlError::InvalidParameter {
             field: field.into(),
             value: value.to_string(),
@@ -82,7 +86,11 @@ pub fn require_positive(field: &str, value: f64) -> Result<(), ControlError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ControlError::invalid(field, value, "must be a positive, finite number"))
+        Err(ControlError::invalid(
+            field,
+            value,
+            "must be a positive, finite number",
+        ))
     }
 }
 
@@ -91,7 +99,11 @@ pub fn require_non_negative(field: &str, value: f64) -> Result<(), ControlError>
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(ControlError::invalid(field, value, "must be zero or a positive, finite number"))
+        Err(ControlError::invalid(
+            field,
+            value,
+            "must be zero or a positive, finite number",
+        ))
     }
 }
 
@@ -100,6 +112,10 @@ pub fn require_finite(field: &str, value: f64) -> Result<(), ControlError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(ControlError::invalid(field, value, "must be a finite number"))
+        Err(ControlError::invalid(
+            field,
+            value,
+            "must be a finite number",
+        ))
     }
 }

@@ -109,7 +109,11 @@ fn step_metrics(s: &Series<'_>, k0: usize, k1: usize) -> StepMetrics {
     let peak = (k0..k1).map(|k| (y[k] - to) * dir).fold(0.0_f64, f64::max);
     let tail0 = k0 + ((k1 - k0) as f64 * 0.8) as usize;
     let tail: Vec<f64> = (tail0..k1).map(|k| to - y[k]).collect();
-    let steady_error = if tail.is_empty() { 0.0 } else { tail.iter().sum::<f64>() / tail.len() as f64 };
+    let steady_error = if tail.is_empty() {
+        0.0
+    } else {
+        tail.iter().sum::<f64>() / tail.len() as f64
+    };
     let base = if to.abs() > 1e-12 { to.abs() } else { mag };
     StepMetrics {
         t_step_s: t[k0],
@@ -137,9 +141,20 @@ fn channel(name: &str, t: &[f64], r: &[f64], y: &[f64], u: &[f64], sat: &[bool])
     let rms_error = (r.iter().zip(y).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt();
     let effort_rms_v = (u.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
     let effort_variation_v = u.windows(2).map(|w| (w[1] - w[0]).abs()).sum();
-    let dt = if t.len() > 1 { (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64 } else { 0.0 };
+    let dt = if t.len() > 1 {
+        (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64
+    } else {
+        0.0
+    };
     let saturation_time_s = sat.iter().filter(|&&b| b).count() as f64 * dt;
-    ChannelMetrics { channel: name.to_string(), steps, rms_error, effort_rms_v, effort_variation_v, saturation_time_s }
+    ChannelMetrics {
+        channel: name.to_string(),
+        steps,
+        rms_error,
+        effort_rms_v,
+        effort_variation_v,
+        saturation_time_s,
+    }
 }
 
 /// Computes the metrics of a run.
@@ -166,12 +181,21 @@ pub fn compute(record: &ClosedLoopRecord) -> RunMetrics {
         if rv[k0..k1].iter().any(|&v| v != rv[k0]) {
             continue;
         }
-        let dev_after = (k0..k1).map(|k| (yv[k] - rv[k]).abs()).fold(0.0_f64, f64::max);
+        let dev_after = (k0..k1)
+            .map(|k| (yv[k] - rv[k]).abs())
+            .fold(0.0_f64, f64::max);
         let before0 = k0.saturating_sub((k1 - k0).min(k0) / 4);
-        let dev_before = (before0..k0).map(|k| (yv[k] - rv[k]).abs()).fold(0.0_f64, f64::max);
+        let dev_before = (before0..k0)
+            .map(|k| (yv[k] - rv[k]).abs())
+            .fold(0.0_f64, f64::max);
         coupling.push((t[k0], (dev_after - dev_before).max(0.0)));
     }
-    RunMetrics { controller: record.controller.clone(), speed, heading, speed_deviation_after_heading_steps_mps: coupling }
+    RunMetrics {
+        controller: record.controller.clone(),
+        speed,
+        heading,
+        speed_deviation_after_heading_steps_mps: coupling,
+    }
 }
 
 fn opt(x: Option<f64>) -> String {
@@ -184,7 +208,10 @@ impl RunMetrics {
         let mut out = String::new();
         let _ = writeln!(out, "closed-loop metrics ({})", self.controller);
         let _ = writeln!(out, "  channel  step_t_s      from        to  rise_s  settle_s  overshoot_%  steady_err  steady_err_%");
-        for (ch, scale, unit) in [(&self.speed, 1e3, "mm/s"), (&self.heading, 180.0 / std::f64::consts::PI, "deg")] {
+        for (ch, scale, unit) in [
+            (&self.speed, 1e3, "mm/s"),
+            (&self.heading, 180.0 / std::f64::consts::PI, "deg"),
+        ] {
             for st in &ch.steps {
                 let _ = writeln!(
                     out,
@@ -211,7 +238,11 @@ impl RunMetrics {
             );
         }
         for (t, d) in &self.speed_deviation_after_heading_steps_mps {
-            let _ = writeln!(out, "  coupling: heading step at {t:.2} s moves the speed by up to {:.4} mm/s", d * 1e3);
+            let _ = writeln!(
+                out,
+                "  coupling: heading step at {t:.2} s moves the speed by up to {:.4} mm/s",
+                d * 1e3
+            );
         }
         out
     }

@@ -14,23 +14,52 @@ use ipmc_control::speed_yaw::{PiConfig, ProportionalConfig, SpeedYawController};
 #[test]
 fn proportional_reaches_commanded_speed_within_6_s_with_small_error() {
     let plant = NamedPlant::SeedEq8_2.plant();
-    let mut c = SpeedYawController::new((&ProportionalConfig::default()).into(), "proportional", "controller").unwrap();
+    let mut c = SpeedYawController::new(
+        (&ProportionalConfig::default()).into(),
+        "proportional",
+        "controller",
+    )
+    .unwrap();
     let r = ReferenceSchedule::speed_and_heading_step(5e-3, 0.0, 10f64.to_radians(), 30.0);
-    let rec = run_linear(&plant, &mut c, &r, LinearRunOptions { dt_s: 0.02, duration_s: 60.0 }).unwrap();
+    let rec = run_linear(
+        &plant,
+        &mut c,
+        &r,
+        LinearRunOptions {
+            dt_s: 0.02,
+            duration_s: 60.0,
+        },
+    )
+    .unwrap();
     let m = compute(&rec);
     println!("{}", m.table());
     let st = &m.speed.steps[0];
-    assert!(st.rise_time_s.unwrap() < 6.0, "rise time {:?}", st.rise_time_s);
-    assert!(st.steady_error_percent < 1.0, "steady error {} %", st.steady_error_percent);
+    assert!(
+        st.rise_time_s.unwrap() < 6.0,
+        "rise time {:?}",
+        st.rise_time_s
+    );
+    assert!(
+        st.steady_error_percent < 1.0,
+        "steady error {} %",
+        st.steady_error_percent
+    );
     // Closed-form steady state of the linear loop: v = (K G r + G A_ss)/(1 + K G) = 5.0291 mm/s.
     let v_end = rec.samples.last().unwrap().measurement.speed_mps;
     let k = 1100.0 * 0.002176;
     let expected = (k * 5e-3 + 0.002176 * 2.342975) / (1.0 + k);
-    assert!((v_end - expected).abs() < 2e-6, "v_end {v_end} expected {expected}");
+    assert!(
+        (v_end - expected).abs() < 2e-6,
+        "v_end {v_end} expected {expected}"
+    );
     // The heading reaches the step with the P-law's steady error 1/(1 + 50 G22(0)) = 4.77 %.
     let h = &m.heading.steps[0];
     let g22 = 0.03278 / 0.08212;
-    assert!((h.steady_error_percent - 100.0 / (1.0 + 50.0 * g22)).abs() < 0.3, "heading error {} %", h.steady_error_percent);
+    assert!(
+        (h.steady_error_percent - 100.0 / (1.0 + 50.0 * g22)).abs() < 0.3,
+        "heading error {} %",
+        h.steady_error_percent
+    );
 }
 
 #[test]
@@ -38,10 +67,31 @@ fn pi_variant_removes_the_steady_error() {
     let plant = NamedPlant::SeedEq8_2.plant();
     let mut c = SpeedYawController::new((&PiConfig::default()).into(), "pi", "controller").unwrap();
     let r = ReferenceSchedule::speed_and_heading_step(5e-3, 0.0, 10f64.to_radians(), 30.0);
-    let rec = run_linear(&plant, &mut c, &r, LinearRunOptions { dt_s: 0.02, duration_s: 80.0 }).unwrap();
+    let rec = run_linear(
+        &plant,
+        &mut c,
+        &r,
+        LinearRunOptions {
+            dt_s: 0.02,
+            duration_s: 80.0,
+        },
+    )
+    .unwrap();
     let m = compute(&rec);
     println!("{}", m.table());
-    assert!(m.speed.steps[0].steady_error_percent < 0.1, "{}", m.speed.steps[0].steady_error_percent);
-    assert!(m.speed.steps[0].overshoot_percent < 15.0, "{}", m.speed.steps[0].overshoot_percent);
-    assert!(m.heading.steps[0].steady_error_percent < 0.1, "{}", m.heading.steps[0].steady_error_percent);
+    assert!(
+        m.speed.steps[0].steady_error_percent < 0.1,
+        "{}",
+        m.speed.steps[0].steady_error_percent
+    );
+    assert!(
+        m.speed.steps[0].overshoot_percent < 15.0,
+        "{}",
+        m.speed.steps[0].overshoot_percent
+    );
+    assert!(
+        m.heading.steps[0].steady_error_percent < 0.1,
+        "{}",
+        m.heading.steps[0].steady_error_percent
+    );
 }

@@ -13,12 +13,30 @@ use ipmc_control::metrics::compute;
 use ipmc_control::plant::NamedPlant;
 use ipmc_control::reference::ReferenceSchedule;
 
-fn run(limits: LimitsConfig, dt_s: f64) -> (ipmc_control::closed_loop::ClosedLoopRecord, ipmc_control::metrics::RunMetrics) {
+fn run(
+    limits: LimitsConfig,
+    dt_s: f64,
+) -> (
+    ipmc_control::closed_loop::ClosedLoopRecord,
+    ipmc_control::metrics::RunMetrics,
+) {
     let plant = NamedPlant::SeedEq8_2.plant();
-    let cfg = DecouplingConfig { limits, ..DecouplingConfig::for_plant("seed-eq-8.2") };
+    let cfg = DecouplingConfig {
+        limits,
+        ..DecouplingConfig::for_plant("seed-eq-8.2")
+    };
     let mut c = DecouplingController::new(&cfg, &plant, "controller").unwrap();
     let r = ReferenceSchedule::speed_and_heading_step(5e-3, 0.0, 10f64.to_radians(), 20.0);
-    let rec = run_linear(&plant, &mut c, &r, LinearRunOptions { dt_s, duration_s: 40.0 }).unwrap();
+    let rec = run_linear(
+        &plant,
+        &mut c,
+        &r,
+        LinearRunOptions {
+            dt_s,
+            duration_s: 40.0,
+        },
+    )
+    .unwrap();
     let m = compute(&rec);
     println!("{}", m.table());
     (rec, m)
@@ -36,10 +54,20 @@ fn unconstrained_decoupler_reproduces_q_and_decouples() {
     // The speed follows 5 mm/s * q_step(t) to within 1 % of the step (Tustin at 100 Hz).
     for s in rec.window(0.0, 20.0) {
         let want = 5e-3 * q_step(s.t_s);
-        assert!((s.measurement.speed_mps - want).abs() < 0.01 * 5e-3, "t = {}: {} vs {}", s.t_s, s.measurement.speed_mps, want);
+        assert!(
+            (s.measurement.speed_mps - want).abs() < 0.01 * 5e-3,
+            "t = {}: {} vs {}",
+            s.t_s,
+            s.measurement.speed_mps,
+            want
+        );
     }
     let st = &m.speed.steps[0];
-    assert!((st.rise_time_s.unwrap() - 2.37).abs() < 0.05, "rise {:?}", st.rise_time_s);
+    assert!(
+        (st.rise_time_s.unwrap() - 2.37).abs() < 0.05,
+        "rise {:?}",
+        st.rise_time_s
+    );
     assert!(st.overshoot_percent < 0.5);
     // A 10 degree heading step at 20 s moves the speed by less than 0.5 % of 5 mm/s.
     let dev = m.speed_deviation_after_heading_steps_mps[0].1;
@@ -47,7 +75,11 @@ fn unconstrained_decoupler_reproduces_q_and_decouples() {
     // And the heading follows q too.
     for s in rec.window(20.0, 40.0) {
         let want = 10f64.to_radians() * q_step(s.t_s - 20.0);
-        assert!((s.measurement.heading_rad - want).abs() < 0.01 * 10f64.to_radians(), "t = {}", s.t_s);
+        assert!(
+            (s.measurement.heading_rad - want).abs() < 0.01 * 10f64.to_radians(),
+            "t = {}",
+            s.t_s
+        );
     }
 }
 
@@ -55,12 +87,24 @@ fn unconstrained_decoupler_reproduces_q_and_decouples() {
 fn limited_decoupler_tracks_with_bounded_coupling() {
     let (_rec, m) = run(LimitsConfig::decoupling_default(), 0.02);
     // Both channels still settle to the command (integral action, anti-windup).
-    assert!(m.speed.steps[0].steady_error_percent < 0.5, "{}", m.speed.steps[0].steady_error_percent);
-    assert!(m.heading.steps[0].steady_error_percent < 0.5, "{}", m.heading.steps[0].steady_error_percent);
+    assert!(
+        m.speed.steps[0].steady_error_percent < 0.5,
+        "{}",
+        m.speed.steps[0].steady_error_percent
+    );
+    assert!(
+        m.heading.steps[0].steady_error_percent < 0.5,
+        "{}",
+        m.heading.steps[0].steady_error_percent
+    );
     assert!(m.speed.saturation_time_s > 0.5 && m.heading.saturation_time_s > 0.5);
     // The heading step now saturates the bias, so the coupling is visible but stays below
     // 10 % of the speed command (the P law of ch 5 moves the speed by 24 %).
     let dev = m.speed_deviation_after_heading_steps_mps[0].1;
     assert!(dev < 0.1 * 5e-3, "coupling {dev} m/s");
-    assert!(m.speed.steps[0].overshoot_percent < 15.0, "{}", m.speed.steps[0].overshoot_percent);
+    assert!(
+        m.speed.steps[0].overshoot_percent < 15.0,
+        "{}",
+        m.speed.steps[0].overshoot_percent
+    );
 }

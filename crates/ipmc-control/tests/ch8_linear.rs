@@ -24,7 +24,16 @@ const V_REF: f64 = 5e-3;
 fn run(plant: &LinearPlant, cfg: &MracConfig, duration_s: f64) -> (ClosedLoopRecord, RunMetrics) {
     let mut c = MracController::new(cfg, plant, "controller").unwrap();
     let r = ReferenceSchedule::speed_and_heading_step(V_REF, 0.0, 10f64.to_radians(), 20.0);
-    let rec = run_linear(plant, &mut c, &r, LinearRunOptions { dt_s: 1e-3, duration_s }).unwrap();
+    let rec = run_linear(
+        plant,
+        &mut c,
+        &r,
+        LinearRunOptions {
+            dt_s: 1e-3,
+            duration_s,
+        },
+    )
+    .unwrap();
     let m = compute(&rec);
     println!("{}", m.table());
     (rec, m)
@@ -34,8 +43,11 @@ fn max_model_errors(rec: &ClosedLoopRecord, t0: f64, t1: f64) -> (f64, f64) {
     let mut ev: f64 = 0.0;
     let mut eh: f64 = 0.0;
     for s in rec.window(t0, t1) {
-        ev = ev.max((s.measurement.speed_mps - s.telemetry.model_speed_mps.unwrap_or(f64::NAN)).abs());
-        eh = eh.max((s.measurement.heading_rad - s.telemetry.model_heading_rad.unwrap_or(f64::NAN)).abs());
+        ev = ev
+            .max((s.measurement.speed_mps - s.telemetry.model_speed_mps.unwrap_or(f64::NAN)).abs());
+        eh = eh.max(
+            (s.measurement.heading_rad - s.telemetry.model_heading_rad.unwrap_or(f64::NAN)).abs(),
+        );
     }
     (ev, eh.to_degrees())
 }
@@ -43,40 +55,81 @@ fn max_model_errors(rec: &ClosedLoopRecord, t0: f64, t1: f64) -> (f64, f64) {
 #[test]
 fn mrac_reproduces_fig_8_1() {
     let plant = NamedPlant::SeedEq8_6.plant();
-    let cfg = MracConfig { limits: LimitsConfig::unlimited(), ..MracConfig::for_plant("seed-eq-8.6") };
+    let cfg = MracConfig {
+        limits: LimitsConfig::unlimited(),
+        ..MracConfig::for_plant("seed-eq-8.6")
+    };
     let (rec, m) = run(&plant, &cfg, 40.0);
     for (t0, t1) in [(3.0, 20.0), (25.0, 40.0)] {
         let (ev, eh) = max_model_errors(&rec, t0, t1);
-        assert!(ev < 0.01 * V_REF, "speed error to the model {ev} m/s in [{t0}, {t1})");
-        assert!(eh < 0.1, "heading error to the model {eh} deg in [{t0}, {t1})");
+        assert!(
+            ev < 0.01 * V_REF,
+            "speed error to the model {ev} m/s in [{t0}, {t1})"
+        );
+        assert!(
+            eh < 0.1,
+            "heading error to the model {eh} deg in [{t0}, {t1})"
+        );
     }
     // No overshoot (fig 8.1) and zero steady error to the command.
-    assert!(m.speed.steps[0].overshoot_percent < 2.0, "{}", m.speed.steps[0].overshoot_percent);
+    assert!(
+        m.speed.steps[0].overshoot_percent < 2.0,
+        "{}",
+        m.speed.steps[0].overshoot_percent
+    );
     assert!(m.speed.steps[0].steady_error_percent < 0.05);
     assert!(m.heading.steps[0].steady_error_percent < 0.05);
     // The heading step does not disturb the speed.
     let dev = m.speed_deviation_after_heading_steps_mps[0].1;
     assert!(dev < 0.02 * V_REF, "coupling {dev} m/s");
     // The parameter norm settles (fig 8.3): it changes by less than 1 % over the last 10 s.
-    let n30 = rec.at(30.0).and_then(|s| s.telemetry.parameter_norm).unwrap_or(f64::NAN);
-    let n40 = rec.at(40.0).and_then(|s| s.telemetry.parameter_norm).unwrap_or(f64::NAN);
+    let n30 = rec
+        .at(30.0)
+        .and_then(|s| s.telemetry.parameter_norm)
+        .unwrap_or(f64::NAN);
+    let n40 = rec
+        .at(40.0)
+        .and_then(|s| s.telemetry.parameter_norm)
+        .unwrap_or(f64::NAN);
     assert!(((n40 - n30) / n40).abs() < 0.01, "||Theta|| {n30} -> {n40}");
 }
 
 #[test]
 fn mrac_converges_with_plant_gains_off_by_50_percent() {
     let nominal = NamedPlant::SeedEq8_6.plant();
-    let cfg = MracConfig { limits: LimitsConfig::unlimited(), ..MracConfig::for_plant("seed-eq-8.6") };
-    for k in [[0.5, 1.5, 1.0, 1.5], [1.5, 0.5, 1.0, 0.5], [1.5, 1.5, 1.0, 1.5]] {
+    let cfg = MracConfig {
+        limits: LimitsConfig::unlimited(),
+        ..MracConfig::for_plant("seed-eq-8.6")
+    };
+    for k in [
+        [0.5, 1.5, 1.0, 1.5],
+        [1.5, 0.5, 1.0, 0.5],
+        [1.5, 1.5, 1.0, 1.5],
+    ] {
         let plant = nominal.with_gains_scaled(k).unwrap();
         // The controller is designed on the nominal plant (signs and structure only).
         let mut c = MracController::new(&cfg, &nominal, "controller").unwrap();
         let r = ReferenceSchedule::speed_and_heading_step(V_REF, 0.0, 10f64.to_radians(), 20.0);
-        let rec = run_linear(&plant, &mut c, &r, LinearRunOptions { dt_s: 1e-3, duration_s: 40.0 }).unwrap();
+        let rec = run_linear(
+            &plant,
+            &mut c,
+            &r,
+            LinearRunOptions {
+                dt_s: 1e-3,
+                duration_s: 40.0,
+            },
+        )
+        .unwrap();
         let (ev, eh) = max_model_errors(&rec, 6.0, 20.0);
-        assert!(ev < 0.02 * V_REF && eh < 0.1, "gains x{k:?}: speed error {ev}, heading error {eh} deg");
+        assert!(
+            ev < 0.02 * V_REF && eh < 0.1,
+            "gains x{k:?}: speed error {ev}, heading error {eh} deg"
+        );
         let (ev, eh) = max_model_errors(&rec, 30.0, 40.0);
-        assert!(ev < 0.01 * V_REF && eh < 0.05, "gains x{k:?}: late speed error {ev}, heading error {eh} deg");
+        assert!(
+            ev < 0.01 * V_REF && eh < 0.05,
+            "gains x{k:?}: late speed error {ev}, heading error {eh} deg"
+        );
     }
 }
 
@@ -84,13 +137,22 @@ fn mrac_converges_with_plant_gains_off_by_50_percent() {
 fn mrac_with_voltage_limits_still_converges() {
     let plant = NamedPlant::SeedEq8_6.plant();
     let (rec, m) = run(&plant, &MracConfig::for_plant("seed-eq-8.6"), 40.0);
-    assert!(m.speed.saturation_time_s > 0.5, "the 5 V limit should act in the transient");
+    assert!(
+        m.speed.saturation_time_s > 0.5,
+        "the 5 V limit should act in the transient"
+    );
     for (t0, t1) in [(10.0, 20.0), (25.0, 40.0)] {
         let (ev, eh) = max_model_errors(&rec, t0, t1);
-        assert!(ev < 0.01 * V_REF && eh < 0.1, "speed error {ev}, heading error {eh} deg in [{t0}, {t1})");
+        assert!(
+            ev < 0.01 * V_REF && eh < 0.1,
+            "speed error {ev}, heading error {eh} deg in [{t0}, {t1})"
+        );
     }
     assert!(m.speed_deviation_after_heading_steps_mps[0].1 < 0.1 * V_REF);
-    assert!(rec.samples.iter().all(|s| s.command.amplitude_v.abs() + s.command.bias_v.abs() <= 5.0 + 1e-12));
+    assert!(rec
+        .samples
+        .iter()
+        .all(|s| s.command.amplitude_v.abs() + s.command.bias_v.abs() <= 5.0 + 1e-12));
 }
 
 #[test]
@@ -106,11 +168,18 @@ fn mrac_on_the_slow_printed_plant_with_a_slower_model() {
         ..MracConfig::for_plant("seed-eq-8.2")
     };
     let (rec, m) = run(&plant, &cfg, 80.0);
-    assert!(m.speed.steps[0].steady_error_percent < 0.1, "{}", m.speed.steps[0].steady_error_percent);
+    assert!(
+        m.speed.steps[0].steady_error_percent < 0.1,
+        "{}",
+        m.speed.steps[0].steady_error_percent
+    );
     assert!(m.heading.steps[0].steady_error_percent < 0.1);
     assert!(m.speed.steps[0].overshoot_percent < 35.0);
     let (ev, eh) = max_model_errors(&rec, 60.0, 80.0);
-    assert!(ev < 0.01 * V_REF && eh < 0.1, "speed error {ev}, heading error {eh} deg");
+    assert!(
+        ev < 0.01 * V_REF && eh < 0.1,
+        "speed error {ev}, heading error {eh} deg"
+    );
 }
 
 #[test]
@@ -119,10 +188,20 @@ fn singular_high_frequency_gain_is_refused() {
     let mut cfg = NamedPlant::SeedEq8_2.config();
     cfg.g22 = ipmc_control::plant::TfConfig::zero();
     let plant = LinearPlant::from_config(&cfg, "plant").unwrap();
-    let err = MracController::new(&MracConfig::for_plant("x.yaml"), &plant, "controller").unwrap_err().to_string();
-    assert!(err.contains("B_o") && (err.contains("singular") || err.contains("rank")), "{err}");
+    let err = MracController::new(&MracConfig::for_plant("x.yaml"), &plant, "controller")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("B_o") && (err.contains("singular") || err.contains("rank")),
+        "{err}"
+    );
     // Without the bias prefilter the printed plant violates the relative-degree assumption.
-    let mrac = MracConfig { bias_prefilter_rad_per_s: None, ..MracConfig::for_plant("seed-eq-8.2") };
-    let err = MracController::new(&mrac, &NamedPlant::SeedEq8_2.plant(), "controller").unwrap_err().to_string();
+    let mrac = MracConfig {
+        bias_prefilter_rad_per_s: None,
+        ..MracConfig::for_plant("seed-eq-8.2")
+    };
+    let err = MracController::new(&mrac, &NamedPlant::SeedEq8_2.plant(), "controller")
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("uniform relative degree 2"), "{err}");
 }

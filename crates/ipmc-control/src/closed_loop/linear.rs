@@ -32,10 +32,20 @@ pub fn run_linear(
     let mut samples = Vec::with_capacity(steps + 1);
     for k in 0..=steps {
         let t_s = k as f64 * opts.dt_s;
-        let measurement = Measurement { t_s, speed_mps: y[0], heading_rad: y[1] };
+        let measurement = Measurement {
+            t_s,
+            speed_mps: y[0],
+            heading_rad: y[1],
+        };
         let r = reference.at(t_s);
         let command = controller.step(&r, &measurement, opts.dt_s)?;
-        samples.push(LoopSample { t_s, reference: r, measurement, command, telemetry: controller.telemetry() });
+        samples.push(LoopSample {
+            t_s,
+            reference: r,
+            measurement,
+            command,
+            telemetry: controller.telemetry(),
+        });
         if k == steps {
             break;
         }
@@ -44,9 +54,15 @@ pub fn run_linear(
         if !(y[0].abs() < 10.0 && y[1].abs() < 1e3) {
             return Err(ControlError::Diverged {
                 t_s: t_s + opts.dt_s,
-                state: format!("speed {:.4e} m/s, heading {:.4e} rad, last command A = {:.3} V, B = {:.3} V", y[0], y[1], command.amplitude_v, command.bias_v),
+                state: format!(
+                    "speed {:.4e} m/s, heading {:.4e} rad, last command A = {:.3} V, B = {:.3} V",
+                    y[0], y[1], command.amplitude_v, command.bias_v
+                ),
             });
         }
     }
-    Ok(ClosedLoopRecord { controller: controller.name().to_string(), samples })
+    Ok(ClosedLoopRecord {
+        controller: controller.name().to_string(),
+        samples,
+    })
 }

@@ -30,12 +30,16 @@ pub struct ClosedLoopRecord {
 impl ClosedLoopRecord {
     /// The sample closest to `t_s`.
     pub fn at(&self, t_s: f64) -> Option<&LoopSample> {
-        self.samples.iter().min_by(|a, b| (a.t_s - t_s).abs().total_cmp(&(b.t_s - t_s).abs()))
+        self.samples
+            .iter()
+            .min_by(|a, b| (a.t_s - t_s).abs().total_cmp(&(b.t_s - t_s).abs()))
     }
 
     /// The samples with `t0 <= t < t1`.
     pub fn window(&self, t0: f64, t1: f64) -> impl Iterator<Item = &LoopSample> {
-        self.samples.iter().filter(move |s| s.t_s >= t0 && s.t_s < t1)
+        self.samples
+            .iter()
+            .filter(move |s| s.t_s >= t0 && s.t_s < t1)
     }
 
     /// Column names of [`ClosedLoopRecord::rows`].

@@ -38,35 +38,63 @@ fn some_five() -> Option<f64> {
 
 impl Default for LimitsConfig {
     fn default() -> Self {
-        LimitsConfig { amplitude_min_v: 0.0, amplitude_max_v: 5.0, bias_max_abs_v: 5.0, peak_max_v: Some(5.0) }
+        LimitsConfig {
+            amplitude_min_v: 0.0,
+            amplitude_max_v: 5.0,
+            bias_max_abs_v: 5.0,
+            peak_max_v: Some(5.0),
+        }
     }
 }
 
 impl LimitsConfig {
     /// The limits of ch 6.3: amplitude within 4 V (and not negative), bias within 0.5 V.
     pub fn decoupling_default() -> Self {
-        LimitsConfig { amplitude_min_v: 0.0, amplitude_max_v: 4.0, bias_max_abs_v: 0.5, peak_max_v: None }
+        LimitsConfig {
+            amplitude_min_v: 0.0,
+            amplitude_max_v: 4.0,
+            bias_max_abs_v: 0.5,
+            peak_max_v: None,
+        }
     }
 
     /// No limits at all (for linear-plant studies of the unconstrained designs).
     pub fn unlimited() -> Self {
-        LimitsConfig { amplitude_min_v: f64::NEG_INFINITY, amplitude_max_v: f64::INFINITY, bias_max_abs_v: f64::INFINITY, peak_max_v: None }
+        LimitsConfig {
+            amplitude_min_v: f64::NEG_INFINITY,
+            amplitude_max_v: f64::INFINITY,
+            bias_max_abs_v: f64::INFINITY,
+            peak_max_v: None,
+        }
     }
 
     /// Checks the values; `field` is the path of this section.
     pub fn validate(&self, field: &str) -> Result<(), ControlError> {
         if self.amplitude_min_v.is_nan() {
-            return Err(ControlError::invalid(format!("{field}.amplitude_min_v"), self.amplitude_min_v, "must be a number"));
+            return Err(ControlError::invalid(
+                format!("{field}.amplitude_min_v"),
+                self.amplitude_min_v,
+                "must be a number",
+            ));
         }
-        if !(self.amplitude_max_v > self.amplitude_min_v) {
+        if self.amplitude_max_v.partial_cmp(&self.amplitude_min_v)
+            != Some(std::cmp::Ordering::Greater)
+        {
             return Err(ControlError::invalid(
                 format!("{field}.amplitude_max_v"),
                 self.amplitude_max_v,
                 format!("must be above amplitude_min_v = {}", self.amplitude_min_v),
             ));
         }
-        require_non_negative(&format!("{field}.bias_max_abs_v"), self.bias_max_abs_v)
-            .or_else(|e| if self.bias_max_abs_v == f64::INFINITY { Ok(()) } else { Err(e) })?;
+        require_non_negative(&format!("{field}.bias_max_abs_v"), self.bias_max_abs_v).or_else(
+            |e| {
+                if self.bias_max_abs_v == f64::INFINITY {
+                    Ok(())
+                } else {
+                    Err(e)
+                }
+            },
+        )?;
         if let Some(p) = self.peak_max_v {
             require_positive(&format!("{field}.peak_max_v"), p)?;
             require_finite(&format!("{field}.peak_max_v"), p)?;
@@ -124,7 +152,14 @@ mod tests {
         let d = LimitsConfig::decoupling_default();
         assert_eq!(d.apply(9.0, 0.7).0, 4.0);
         assert_eq!(d.apply(9.0, 0.7).1, 0.5);
-        assert!(LimitsConfig { amplitude_max_v: -1.0, ..l }.validate("controller.limits").unwrap_err().to_string().contains("controller.limits.amplitude_max_v"));
+        assert!(LimitsConfig {
+            amplitude_max_v: -1.0,
+            ..l
+        }
+        .validate("controller.limits")
+        .unwrap_err()
+        .to_string()
+        .contains("controller.limits.amplitude_max_v"));
         assert!(LimitsConfig::unlimited().validate("x").is_ok());
     }
 }

@@ -5,4 +5,7 @@ mod limits;
 mod types;
 
 pub use limits::LimitsConfig;
-pub use types::{check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, Measurement, Reference, Saturation, Telemetry};
+pub use types::{
+    check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, Measurement, Reference,
+    Saturation, Telemetry,
+};

@@ -77,7 +77,12 @@ pub struct Telemetry {
 pub trait Controller: Send {
     /// Computes the command for the next sample period of `dt_s` seconds from the current
     /// reference and measurement. Fails on non-finite inputs or a non-positive step.
-    fn step(&mut self, reference: &Reference, measurement: &Measurement, dt_s: f64) -> Result<Command, ControlError>;
+    fn step(
+        &mut self,
+        reference: &Reference,
+        measurement: &Measurement,
+        dt_s: f64,
+    ) -> Result<Command, ControlError>;
 
     /// Returns the controller to its initial state (integrators, filters and adaptive
     /// parameters), as before the first sample.
@@ -93,7 +98,11 @@ pub trait Controller: Send {
 }
 
 /// Checks the inputs every controller relies on.
-pub fn check_inputs(reference: &Reference, measurement: &Measurement, dt_s: f64) -> Result<(), ControlError> {
+pub fn check_inputs(
+    reference: &Reference,
+    measurement: &Measurement,
+    dt_s: f64,
+) -> Result<(), ControlError> {
     let checks = [
         ("reference.speed_ref_mps", reference.speed_ref_mps),
         ("reference.heading_ref_rad", reference.heading_ref_rad),
@@ -105,12 +114,18 @@ pub fn check_inputs(reference: &Reference, measurement: &Measurement, dt_s: f64)
         if !v.is_finite() {
             return Err(ControlError::InvalidSignal {
                 name: name.to_string(),
-                reason: format!("{v} at t = {} s (the sensor or the simulation produced a non-finite value)", measurement.t_s),
+                reason: format!(
+                    "{v} at t = {} s (the sensor or the simulation produced a non-finite value)",
+                    measurement.t_s
+                ),
             });
         }
     }
     if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(ControlError::InvalidSignal { name: "dt_s".into(), reason: format!("the sample period must be positive, got {dt_s}") });
+        return Err(ControlError::InvalidSignal {
+            name: "dt_s".into(),
+            reason: format!("the sample period must be positive, got {dt_s}"),
+        });
     }
     Ok(())
 }
@@ -171,7 +186,10 @@ mod tests {
     #[test]
     fn non_finite_measurements_are_refused() {
         let r = Reference::default();
-        let m = Measurement { speed_mps: f64::NAN, ..Default::default() };
+        let m = Measurement {
+            speed_mps: f64::NAN,
+            ..Default::default()
+        };
         let err = check_inputs(&r, &m, 0.01).unwrap_err().to_string();
         assert!(err.contains("measurement.speed_mps"), "{err}");
         assert!(check_inputs(&r, &Measurement::default(), 0.0).is_err());

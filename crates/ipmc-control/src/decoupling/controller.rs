@@ -12,7 +12,10 @@
 
 use super::config::DecouplingConfig;
 use super::design::{design, DecouplingDesign};
-use crate::controller::{check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, LimitsConfig, Measurement, Reference};
+use crate::controller::{
+    check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, LimitsConfig, Measurement,
+    Reference,
+};
 use crate::error::ControlError;
 use crate::lti::{dare, discretize, spectral_radius, DiscreteSs, Discretization, Mat};
 use crate::plant::LinearPlant;
@@ -40,29 +43,50 @@ pub struct DecouplingController {
     unwrap: HeadingUnwrapper,
 }
 
-fn sample(design: &DecouplingDesign, dt_s: f64, method: Discretization) -> Result<Sampled, ControlError> {
+fn sample(
+    design: &DecouplingDesign,
+    dt_s: f64,
+    method: Discretization,
+) -> Result<Sampled, ControlError> {
     let sys = discretize(&design.realization, dt_s, method)?;
     let n = sys.order();
     let p = sys.h.nrows();
     // Observer gain from the DARE of the dual pair; the weights only set how fast the states
     // are pulled back to the applied command, any positive choice is stabilizing.
-    let x = dare(&sys.phi.transpose(), &sys.h.transpose(), &Mat::identity(n, n), &Mat::identity(p, p))?;
+    let x = dare(
+        &sys.phi.transpose(),
+        &sys.h.transpose(),
+        &Mat::identity(n, n),
+        &Mat::identity(p, p),
+    )?;
     let s = Mat::identity(p, p) + &sys.h * &x * sys.h.transpose();
-    let s_inv = s.try_inverse().ok_or_else(|| ControlError::Singular { name: "anti-windup innovation covariance".into(), reason: "R + H P H^T is singular".into() })?;
+    let s_inv = s.try_inverse().ok_or_else(|| ControlError::Singular {
+        name: "anti-windup innovation covariance".into(),
+        reason: "R + H P H^T is singular".into(),
+    })?;
     let aw_gain = &sys.phi * &x * sys.h.transpose() * s_inv;
     let rho = spectral_radius(&(&sys.phi - &aw_gain * &sys.h));
     if rho >= 1.0 {
-        return Err(ControlError::design("decoupling", format!("the anti-windup observer is not stable (spectral radius {rho:.4})")));
+        return Err(ControlError::design(
+            "decoupling",
+            format!("the anti-windup observer is not stable (spectral radius {rho:.4})"),
+        ));
     }
     Ok(Sampled { sys, aw_gain })
 }
 
 impl DecouplingController {
     /// Designs the controller for `plant` from a scenario's configuration.
-    pub fn new(cfg: &DecouplingConfig, plant: &LinearPlant, field: &str) -> Result<Self, ControlError> {
+    pub fn new(
+        cfg: &DecouplingConfig,
+        plant: &LinearPlant,
+        field: &str,
+    ) -> Result<Self, ControlError> {
         cfg.validate(field)?;
         let q11 = cfg.speed_response.tf(&format!("{field}.speed_response"))?;
-        let q22 = cfg.heading_response.tf(&format!("{field}.heading_response"))?;
+        let q22 = cfg
+            .heading_response
+            .tf(&format!("{field}.heading_response"))?;
         let design = design(plant, &q11, &q22, field)?;
         let n = design.realization.order();
         Ok(DecouplingController {
@@ -97,7 +121,12 @@ impl DecouplingController {
         }
     }
 
-    fn to_continuous_state(&self, w: &DVector<f64>, e: &DVector<f64>, h: f64) -> Result<DVector<f64>, ControlError> {
+    fn to_continuous_state(
+        &self,
+        w: &DVector<f64>,
+        e: &DVector<f64>,
+        h: f64,
+    ) -> Result<DVector<f64>, ControlError> {
         match self.method {
             Discretization::Zoh => Ok(w.clone()),
             Discretization::Tustin => {
@@ -105,23 +134,40 @@ impl DecouplingController {
                 let n = r.order();
                 let m = Mat::identity(n, n) - &r.a * (h / 2.0);
                 let rhs = w + &r.b * e * (h / 2.0);
-                m.lu().solve(&rhs).ok_or_else(|| ControlError::Singular { name: "I - A h/2".into(), reason: "the Tustin state map is singular".into() })
+                m.lu().solve(&rhs).ok_or_else(|| ControlError::Singular {
+                    name: "I - A h/2".into(),
+                    reason: "the Tustin state map is singular".into(),
+                })
             }
         }
     }
 }
 
 impl Controller for DecouplingController {
-    fn step(&mut self, reference: &Reference, measurement: &Measurement, dt_s: f64) -> Result<Command, ControlError> {
+    fn step(
+        &mut self,
+        reference: &Reference,
+        measurement: &Measurement,
+        dt_s: f64,
+    ) -> Result<Command, ControlError> {
         check_inputs(reference, measurement, dt_s)?;
-        let stale = self.sampled.as_ref().is_none_or(|s| (s.sys.dt_s - dt_s).abs() > 1e-9 * dt_s);
+        let stale = self
+            .sampled
+            .as_ref()
+            .is_none_or(|s| (s.sys.dt_s - dt_s).abs() > 1e-9 * dt_s);
         if stale {
             self.sampled = Some(sample(&self.design, dt_s, self.method)?);
         }
         let heading = self.unwrap.unwrap(measurement.heading_rad);
-        let e = DVector::from_column_slice(&[reference.speed_ref_mps - measurement.speed_mps, wrap_angle(reference.heading_ref_rad - heading)]);
+        let e = DVector::from_column_slice(&[
+            reference.speed_ref_mps - measurement.speed_mps,
+            wrap_angle(reference.heading_ref_rad - heading),
+        ]);
         let w = self.to_discrete_state(dt_s)?;
-        let s = self.sampled.as_ref().ok_or_else(|| ControlError::design("decoupling", "controller not sampled"))?;
+        let s = self
+            .sampled
+            .as_ref()
+            .ok_or_else(|| ControlError::design("decoupling", "controller not sampled"))?;
         let u = &s.sys.h * &w + &s.sys.j * &e;
         let (a, b, sat) = self.limits.apply(u[0], u[1]);
         let mut w_next = &s.sys.phi * &w + &s.sys.gamma * &e;
@@ -134,9 +180,18 @@ impl Controller for DecouplingController {
         self.last_e = e.clone();
         self.x = self.to_continuous_state(&w_next, &e, dt_s)?;
         if self.x.iter().any(|v| !v.is_finite()) {
-            return Err(ControlError::Diverged { t_s: measurement.t_s, state: format!("decoupling controller state {:?}", self.x.as_slice()) });
+            return Err(ControlError::Diverged {
+                t_s: measurement.t_s,
+                state: format!("decoupling controller state {:?}", self.x.as_slice()),
+            });
         }
-        Ok(Command { amplitude_v: a, bias_v: b, frequency_hz: self.frequency_hz, saturated: sat, reference_clamped: false })
+        Ok(Command {
+            amplitude_v: a,
+            bias_v: b,
+            frequency_hz: self.frequency_hz,
+            saturated: sat,
+            reference_clamped: false,
+        })
     }
 
     fn reset(&mut self) {

@@ -48,7 +48,10 @@ pub enum DesiredResponseConfig {
 
 impl Default for DesiredResponseConfig {
     fn default() -> Self {
-        DesiredResponseConfig::SecondOrder { omega_n_sq_rad2_per_s2: omega_sq(), damping_ratio: zeta() }
+        DesiredResponseConfig::SecondOrder {
+            omega_n_sq_rad2_per_s2: omega_sq(),
+            damping_ratio: zeta(),
+        }
     }
 }
 
@@ -56,8 +59,14 @@ impl DesiredResponseConfig {
     /// The transfer function `q(s)`; `field` names the section in errors.
     pub fn tf(&self, field: &str) -> Result<Tf, ControlError> {
         match self {
-            DesiredResponseConfig::SecondOrder { omega_n_sq_rad2_per_s2: w2, damping_ratio: z } => {
-                crate::error::require_positive(&format!("{field}.second_order.omega_n_sq_rad2_per_s2"), *w2)?;
+            DesiredResponseConfig::SecondOrder {
+                omega_n_sq_rad2_per_s2: w2,
+                damping_ratio: z,
+            } => {
+                crate::error::require_positive(
+                    &format!("{field}.second_order.omega_n_sq_rad2_per_s2"),
+                    *w2,
+                )?;
                 crate::error::require_positive(&format!("{field}.second_order.damping_ratio"), *z)?;
                 let wn = w2.sqrt();
                 Tf::from_descending(&[*w2], &[1.0, 2.0 * z * wn, *w2])
@@ -66,10 +75,20 @@ impl DesiredResponseConfig {
                 let f = format!("{field}.transfer_function");
                 for (n, v) in [("num", &c.num), ("den", &c.den)] {
                     if v.is_empty() || v.iter().any(|x| !x.is_finite()) {
-                        return Err(ControlError::invalid(format!("{f}.{n}"), format!("{v:?}"), "give finite coefficients in descending powers of s"));
+                        return Err(ControlError::invalid(
+                            format!("{f}.{n}"),
+                            format!("{v:?}"),
+                            "give finite coefficients in descending powers of s",
+                        ));
                     }
                 }
-                let q = Tf::from_descending(&c.num, &c.den).map_err(|_| ControlError::invalid(format!("{f}.den"), format!("{:?}", c.den), "the denominator must not be zero"))?;
+                let q = Tf::from_descending(&c.num, &c.den).map_err(|_| {
+                    ControlError::invalid(
+                        format!("{f}.den"),
+                        format!("{:?}", c.den),
+                        "the denominator must not be zero",
+                    )
+                })?;
                 if !q.is_proper() {
                     return Err(ControlError::NotProper {
                         name: f,
@@ -79,7 +98,11 @@ impl DesiredResponseConfig {
                     });
                 }
                 if !q.den().is_hurwitz() {
-                    return Err(ControlError::invalid(format!("{f}.den"), format!("{:?}", c.den), "the desired closed loop must be stable (all poles in the left half plane)"));
+                    return Err(ControlError::invalid(
+                        format!("{f}.den"),
+                        format!("{:?}", c.den),
+                        "the desired closed loop must be stable (all poles in the left half plane)",
+                    ));
                 }
                 Ok(q)
             }
@@ -105,7 +128,12 @@ fn unstable(roots: &[C64]) -> Option<C64> {
 }
 
 /// Designs `D = G^{-1} Q (I - Q)^{-1}` for `plant`; `field` names the controller section.
-pub fn design(plant: &LinearPlant, q11: &Tf, q22: &Tf, field: &str) -> Result<DecouplingDesign, ControlError> {
+pub fn design(
+    plant: &LinearPlant,
+    q11: &Tf,
+    q22: &Tf,
+    field: &str,
+) -> Result<DecouplingDesign, ControlError> {
     let name = "decoupling";
     for (i, q) in [q11, q22].iter().enumerate() {
         if !q.is_proper() {
@@ -130,7 +158,10 @@ pub fn design(plant: &LinearPlant, q11: &Tf, q22: &Tf, field: &str) -> Result<De
     }
     let det = g.det2()?;
     if det.is_zero() {
-        return Err(ControlError::Singular { name: format!("{field}.plant"), reason: "G11 G22 - G12 G21 is zero, so G has no inverse".into() });
+        return Err(ControlError::Singular {
+            name: format!("{field}.plant"),
+            reason: "G11 G22 - G12 G21 is zero, so G has no inverse".into(),
+        });
     }
     if let Some(z) = unstable(&det.zeros()) {
         return Err(ControlError::design(
@@ -148,9 +179,16 @@ pub fn design(plant: &LinearPlant, q11: &Tf, q22: &Tf, field: &str) -> Result<De
             let a = ginv.get(i, j);
             let d = if a.is_zero() { Tf::zero() } else { a.mul(k) };
             if !d.is_proper() {
-                let need = -(0..2).filter_map(|r| ginv.get(r, j).relative_degree()).min().unwrap_or(0);
+                let need = -(0..2)
+                    .filter_map(|r| ginv.get(r, j).relative_degree())
+                    .min()
+                    .unwrap_or(0);
                 let have = [q11, q22][j].relative_degree().unwrap_or(0);
-                let resp = if j == 0 { "speed_response" } else { "heading_response" };
+                let resp = if j == 0 {
+                    "speed_response"
+                } else {
+                    "heading_response"
+                };
                 return Err(ControlError::NotProper {
                     name: format!("d{}{} (from {field}.{resp})", i + 1, j + 1),
                     num_degree: d.num().degree().unwrap_or(0),
@@ -167,7 +205,12 @@ pub fn design(plant: &LinearPlant, q11: &Tf, q22: &Tf, field: &str) -> Result<De
     }
     let d = TfMatrix::new(2, 2, entries)?;
     let realization = StateSpace::from_tf_matrix(&d, "D")?.minimal(MINREAL_TOL);
-    Ok(DecouplingDesign { q: [q11.clone(), q22.clone()], loop_shape, d, realization })
+    Ok(DecouplingDesign {
+        q: [q11.clone(), q22.clone()],
+        loop_shape,
+        d,
+        realization,
+    })
 }
 
 impl DecouplingDesign {
@@ -177,7 +220,12 @@ impl DecouplingDesign {
         for i in 0..2 {
             for j in 0..2 {
                 let e = self.d.get(i, j);
-                out.push_str(&format!("d{}{} = {}\n", i + 1, j + 1, if e.is_zero() { "0".into() } else { factored(e) }));
+                out.push_str(&format!(
+                    "d{}{} = {}\n",
+                    i + 1,
+                    j + 1,
+                    if e.is_zero() { "0".into() } else { factored(e) }
+                ));
             }
         }
         out
@@ -214,18 +262,39 @@ mod tests {
         let d = seed_design();
         let r2 = 2.0 * 2f64.sqrt();
         // d11 = 2 (12.3 s^2 + 7.8955 s + 1) / (0.002176 s (s + 2 sqrt 2)).
-        let d11 = Tf::new(Poly::from_descending(&[12.3, 7.8955, 1.0]).scale(2.0 / 0.002176), Poly::from_descending(&[1.0, r2, 0.0])).unwrap();
+        let d11 = Tf::new(
+            Poly::from_descending(&[12.3, 7.8955, 1.0]).scale(2.0 / 0.002176),
+            Poly::from_descending(&[1.0, r2, 0.0]),
+        )
+        .unwrap();
         // d12 = 2 (0.00094248/0.002176) (s^2 + 0.5738 s + 0.08212)(12.3 s^2 + 7.8955 s + 1)
         //       / ((s^2 + 0.5 s + 0.3948)(0.1098 s^2 + 0.34335 s + 0.092716)).
-        let n12 = Poly::from_descending(&[1.0, 0.5738, 0.08212]).mul(&Poly::from_descending(&[12.3, 7.8955, 1.0])).scale(2.0 * 0.00094248 / 0.002176);
-        let d12den = Poly::from_descending(&[1.0, 0.5, 0.3948]).mul(&Poly::from_descending(&[0.1098, 0.03278]).mul(&Poly::from_descending(&[1.0, r2])));
+        let n12 = Poly::from_descending(&[1.0, 0.5738, 0.08212])
+            .mul(&Poly::from_descending(&[12.3, 7.8955, 1.0]))
+            .scale(2.0 * 0.00094248 / 0.002176);
+        let d12den = Poly::from_descending(&[1.0, 0.5, 0.3948]).mul(
+            &Poly::from_descending(&[0.1098, 0.03278]).mul(&Poly::from_descending(&[1.0, r2])),
+        );
         let d12 = Tf::new(n12, d12den).unwrap();
         // d22 = 2 (s^2 + 0.5738 s + 0.08212) / ((0.1098 s + 0.03278) s (s + 2 sqrt 2)).
-        let d22 = Tf::new(Poly::from_descending(&[1.0, 0.5738, 0.08212]).scale(2.0), Poly::from_descending(&[0.1098, 0.03278]).mul(&Poly::from_descending(&[1.0, r2, 0.0]))).unwrap();
+        let d22 = Tf::new(
+            Poly::from_descending(&[1.0, 0.5738, 0.08212]).scale(2.0),
+            Poly::from_descending(&[0.1098, 0.03278]).mul(&Poly::from_descending(&[1.0, r2, 0.0])),
+        )
+        .unwrap();
         for s in [C64::new(0.1, 0.5), C64::new(-1.0, 2.0), C64::new(4.0, 0.0)] {
-            for (got, want) in [(d.d.get(0, 0), &d11), (d.d.get(0, 1), &d12), (d.d.get(1, 1), &d22)] {
+            for (got, want) in [
+                (d.d.get(0, 0), &d11),
+                (d.d.get(0, 1), &d12),
+                (d.d.get(1, 1), &d22),
+            ] {
                 let (g, w) = (got.eval(s), want.eval(s));
-                assert!((g - w).norm() < 1e-8 * w.norm(), "{} vs {}", got.pretty(), want.pretty());
+                assert!(
+                    (g - w).norm() < 1e-8 * w.norm(),
+                    "{} vs {}",
+                    got.pretty(),
+                    want.pretty()
+                );
             }
         }
         assert!(d.d.get(1, 0).is_zero());
@@ -246,13 +315,33 @@ mod tests {
 
     #[test]
     fn first_order_q_is_refused_as_non_proper() {
-        let q1 = DesiredResponseConfig::TransferFunction(TfConfig { num: vec![1.0], den: vec![1.0, 1.0] }).tf("controller.speed_response").unwrap();
+        let q1 = DesiredResponseConfig::TransferFunction(TfConfig {
+            num: vec![1.0],
+            den: vec![1.0, 1.0],
+        })
+        .tf("controller.speed_response")
+        .unwrap();
         let q2 = DesiredResponseConfig::default().tf("q").unwrap();
-        let err = design(&NamedPlant::SeedEq8_2.plant(), &q1, &q2, "controller").unwrap_err().to_string();
-        assert!(err.contains("d11") && err.contains("not proper") && err.contains("at least 2"), "{err}");
-        let improper = DesiredResponseConfig::TransferFunction(TfConfig { num: vec![1.0, 0.0, 1.0], den: vec![1.0, 1.0] });
-        let err = improper.tf("controller.heading_response").unwrap_err().to_string();
-        assert!(err.contains("controller.heading_response.transfer_function") && err.contains("not proper"), "{err}");
+        let err = design(&NamedPlant::SeedEq8_2.plant(), &q1, &q2, "controller")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("d11") && err.contains("not proper") && err.contains("at least 2"),
+            "{err}"
+        );
+        let improper = DesiredResponseConfig::TransferFunction(TfConfig {
+            num: vec![1.0, 0.0, 1.0],
+            den: vec![1.0, 1.0],
+        });
+        let err = improper
+            .tf("controller.heading_response")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("controller.heading_response.transfer_function")
+                && err.contains("not proper"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -261,7 +350,9 @@ mod tests {
         cfg.g22.num = vec![0.1098, -0.03278];
         let plant = LinearPlant::from_config(&cfg, "plant").unwrap();
         let q = DesiredResponseConfig::default().tf("q").unwrap();
-        let err = design(&plant, &q, &q, "controller").unwrap_err().to_string();
+        let err = design(&plant, &q, &q, "controller")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("transmission zero"), "{err}");
     }
 }

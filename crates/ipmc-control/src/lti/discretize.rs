@@ -38,9 +38,17 @@ pub struct DiscreteSs {
 }
 
 /// Discretizes `ss` at the sample time `dt_s`.
-pub fn discretize(ss: &StateSpace, dt_s: f64, method: Discretization) -> Result<DiscreteSs, ControlError> {
+pub fn discretize(
+    ss: &StateSpace,
+    dt_s: f64,
+    method: Discretization,
+) -> Result<DiscreteSs, ControlError> {
     if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(ControlError::invalid("dt_s", dt_s, "the sample time must be positive and finite"));
+        return Err(ControlError::invalid(
+            "dt_s",
+            dt_s,
+            "the sample time must be positive and finite",
+        ));
     }
     let n = ss.order();
     let m = ss.inputs();
@@ -70,13 +78,22 @@ pub fn discretize(ss: &StateSpace, dt_s: f64, method: Discretization) -> Result<
             let left = &id - &half;
             let inv = left.try_inverse().ok_or_else(|| ControlError::Singular {
                 name: "I - A dt/2".into(),
-                reason: format!("the Tustin transform needs 2/dt = {} not to be a pole", 2.0 / dt_s),
+                reason: format!(
+                    "the Tustin transform needs 2/dt = {} not to be a pole",
+                    2.0 / dt_s
+                ),
             })?;
             let phi = &inv * (&id + &half);
             let gamma = &inv * &ss.b * dt_s;
             let h = &ss.c * &inv;
             let j = &ss.d + &ss.c * &inv * &ss.b * (dt_s / 2.0);
-            Ok(DiscreteSs { phi, gamma, h, j, dt_s })
+            Ok(DiscreteSs {
+                phi,
+                gamma,
+                h,
+                j,
+                dt_s,
+            })
         }
     }
 }
@@ -119,7 +136,11 @@ mod tests {
         let z = C64::new(0.3, 0.8);
         let s = (z - 1.0) / (z + 1.0) * (2.0 / dt);
         let n = d.order();
-        let m = DMatrixC::from_fn(n, n, |i, k| if i == k { z } else { C64::new(0.0, 0.0) } - C64::new(d.phi[(i, k)], 0.0));
+        let m = DMatrixC::from_fn(
+            n,
+            n,
+            |i, k| if i == k { z } else { C64::new(0.0, 0.0) } - C64::new(d.phi[(i, k)], 0.0),
+        );
         let x = m.lu().solve(&d.gamma.map(|v| C64::new(v, 0.0))).unwrap();
         let hz = (d.h.map(|v| C64::new(v, 0.0)) * x)[(0, 0)] + d.j[(0, 0)];
         assert!((hz - g.eval(s)).norm() < 1e-10);

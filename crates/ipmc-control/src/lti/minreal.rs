@@ -35,7 +35,8 @@ fn krylov(a: &Mat, b: &Mat, rel_tol: f64) -> (Mat, Vec<usize>) {
     if n == 0 || b_norm == 0.0 {
         return (Mat::zeros(n, 0), sizes);
     }
-    let mut candidates: Vec<DVector<f64>> = (0..b.ncols()).map(|j| b.column(j).into_owned()).collect();
+    let mut candidates: Vec<DVector<f64>> =
+        (0..b.ncols()).map(|j| b.column(j).into_owned()).collect();
     let mut threshold = rel_tol * b_norm;
     while !candidates.is_empty() && basis.len() < n {
         let mut added = Vec::new();
@@ -75,7 +76,12 @@ impl StateSpace {
             return self.clone();
         }
         let qt = q.transpose();
-        StateSpace { a: &qt * &self.a * &q, b: &qt * &self.b, c: &self.c * &q, d: self.d.clone() }
+        StateSpace {
+            a: &qt * &self.a * &q,
+            b: &qt * &self.b,
+            c: &self.c * &q,
+            d: self.d.clone(),
+        }
     }
 
     /// The observable part (the unobservable modes removed).
@@ -85,7 +91,12 @@ impl StateSpace {
             return self.clone();
         }
         let qt = q.transpose();
-        StateSpace { a: &qt * &self.a * &q, b: &qt * &self.b, c: &self.c * &q, d: self.d.clone() }
+        StateSpace {
+            a: &qt * &self.a * &q,
+            b: &qt * &self.b,
+            c: &self.c * &q,
+            d: self.d.clone(),
+        }
     }
 
     /// A minimal realization: controllable, then observable part (Kalman decomposition).
@@ -96,7 +107,8 @@ impl StateSpace {
     /// True when no state can be removed.
     pub fn is_minimal(&self, rel_tol: f64) -> bool {
         controllable_basis(&self.a, &self.b, rel_tol).ncols() == self.order()
-            && controllable_basis(&self.a.transpose(), &self.c.transpose(), rel_tol).ncols() == self.order()
+            && controllable_basis(&self.a.transpose(), &self.c.transpose(), rel_tol).ncols()
+                == self.order()
     }
 }
 
@@ -114,7 +126,10 @@ mod tests {
         let g = TfMatrix::new(
             2,
             1,
-            vec![Tf::from_descending(&[1.0], &den).unwrap(), Tf::from_descending(&[1.0, 5.0], &den).unwrap()],
+            vec![
+                Tf::from_descending(&[1.0], &den).unwrap(),
+                Tf::from_descending(&[1.0, 5.0], &den).unwrap(),
+            ],
         )
         .unwrap();
         let full = StateSpace::from_tf_matrix(&g, "G").unwrap();

@@ -277,7 +277,10 @@ mod tests {
         assert!((p.eval(2.0) - (12.3 * 4.0 + 7.8955 * 2.0 + 1.0)).abs() < 1e-12);
         let q = Poly::from_descending(&[1.0, 2.0]);
         let pq = p.mul(&q);
-        assert_eq!(pq.descending(), vec![12.3, 24.6 + 7.8955, 2.0 * 7.8955 + 1.0, 2.0]);
+        assert_eq!(
+            pq.descending(),
+            vec![12.3, 24.6 + 7.8955, 2.0 * 7.8955 + 1.0, 2.0]
+        );
         assert!(p.sub(&p).is_zero());
         assert_eq!(p.derivative().descending(), vec![24.6, 7.8955]);
     }
@@ -306,7 +309,13 @@ mod tests {
         assert!(Poly::from_descending(&[1.0, 0.5738, 0.08212]).is_hurwitz());
         assert!(!Poly::from_descending(&[1.0, -0.1, 2.0]).is_hurwitz());
         assert!(!Poly::from_descending(&[1.0, 0.0]).is_hurwitz());
-        assert_eq!(Poly::from_descending(&[12.3, 7.8955, 1.0]).pretty(), "12.3 s^2 + 7.8955 s + 1");
-        assert_eq!(Poly::from_descending(&[-0.00094248, 0.0]).pretty(), "-0.00094248 s");
+        assert_eq!(
+            Poly::from_descending(&[12.3, 7.8955, 1.0]).pretty(),
+            "12.3 s^2 + 7.8955 s + 1"
+        );
+        assert_eq!(
+            Poly::from_descending(&[-0.00094248, 0.0]).pretty(),
+            "-0.00094248 s"
+        );
     }
 }

@@ -14,20 +14,25 @@ use crate::error::ControlError;
 /// Solves the DARE for the stabilizing solution `X`.
 pub fn dare(a: &Mat, b: &Mat, q: &Mat, r: &Mat) -> Result<Mat, ControlError> {
     let n = a.nrows();
-    let r_inv = r.clone().try_inverse().ok_or_else(|| ControlError::Singular {
-        name: "R (Riccati input weight)".into(),
-        reason: "must be positive definite".into(),
-    })?;
+    let r_inv = r
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| ControlError::Singular {
+            name: "R (Riccati input weight)".into(),
+            reason: "must be positive definite".into(),
+        })?;
     let mut ak = a.clone();
     let mut gk = b * r_inv * b.transpose();
     let mut hk = q.clone();
     let id = Mat::identity(n, n);
     let max_iter = 100;
     for it in 0..max_iter {
-        let w = (&id + &gk * &hk).try_inverse().ok_or_else(|| ControlError::Singular {
-            name: "I + G H (Riccati doubling)".into(),
-            reason: "the pair is not stabilizable/detectable".into(),
-        })?;
+        let w = (&id + &gk * &hk)
+            .try_inverse()
+            .ok_or_else(|| ControlError::Singular {
+                name: "I + G H (Riccati doubling)".into(),
+                reason: "the pair is not stabilizable/detectable".into(),
+            })?;
         let a_next = &ak * &w * &ak;
         let g_next = &gk + &ak * &w * &gk * ak.transpose();
         let h_next = &hk + ak.transpose() * &hk * &w * &ak;
@@ -36,14 +41,22 @@ pub fn dare(a: &Mat, b: &Mat, q: &Mat, r: &Mat) -> Result<Mat, ControlError> {
         gk = g_next;
         hk = h_next;
         if hk.iter().any(|x| !x.is_finite()) {
-            return Err(ControlError::NoConvergence { what: "Riccati doubling".into(), iterations: it + 1, residual: f64::INFINITY });
+            return Err(ControlError::NoConvergence {
+                what: "Riccati doubling".into(),
+                iterations: it + 1,
+                residual: f64::INFINITY,
+            });
         }
         if change < 1e-13 {
             let x = (&hk + hk.transpose()) * 0.5;
             return Ok(x);
         }
     }
-    Err(ControlError::NoConvergence { what: "Riccati doubling".into(), iterations: max_iter, residual: f64::NAN })
+    Err(ControlError::NoConvergence {
+        what: "Riccati doubling".into(),
+        iterations: max_iter,
+        residual: f64::NAN,
+    })
 }
 
 /// Spectral radius (largest eigenvalue magnitude).
@@ -51,7 +64,9 @@ pub fn spectral_radius(a: &Mat) -> f64 {
     if a.is_empty() {
         return 0.0;
     }
-    a.complex_eigenvalues().iter().fold(0.0_f64, |m, z| m.max(z.norm()))
+    a.complex_eigenvalues()
+        .iter()
+        .fold(0.0_f64, |m, z| m.max(z.norm()))
 }
 
 #[cfg(test)]
@@ -61,7 +76,13 @@ mod tests {
     #[test]
     fn scalar_riccati_has_closed_form() {
         // x = a^2 x - a^2 x^2 b^2/(r + b^2 x) + q, with a = 1.2, b = 1, q = 1, r = 1.
-        let x = dare(&Mat::from_element(1, 1, 1.2), &Mat::from_element(1, 1, 1.0), &Mat::from_element(1, 1, 1.0), &Mat::from_element(1, 1, 1.0)).unwrap()[(0, 0)];
+        let x = dare(
+            &Mat::from_element(1, 1, 1.2),
+            &Mat::from_element(1, 1, 1.0),
+            &Mat::from_element(1, 1, 1.0),
+            &Mat::from_element(1, 1, 1.0),
+        )
+        .unwrap()[(0, 0)];
         let res = 1.44 * x - 1.44 * x * x / (1.0 + x) + 1.0 - x;
         assert!(res.abs() < 1e-10, "residual {res}");
         // The closed loop a - b k with k = a b x/(r + b^2 x) is stable.
@@ -75,7 +96,12 @@ mod tests {
         let a = Mat::from_row_slice(2, 2, &[1.0, 0.1, 0.0, 1.0]);
         let b = Mat::from_row_slice(2, 1, &[0.005, 0.1]);
         let x = dare(&a, &b, &Mat::identity(2, 2), &Mat::identity(1, 1)).unwrap();
-        let k = (Mat::identity(1, 1) + b.transpose() * &x * &b).try_inverse().unwrap() * b.transpose() * &x * &a;
+        let k = (Mat::identity(1, 1) + b.transpose() * &x * &b)
+            .try_inverse()
+            .unwrap()
+            * b.transpose()
+            * &x
+            * &a;
         assert!(spectral_radius(&(&a - &b * k)) < 1.0);
     }
 }

@@ -2,7 +2,7 @@
 //! held constant over each step and the state is advanced with the exact zero-order-hold
 //! transition, so the linear-plant closed loops of ch 6 and 8 carry no integration error.
 
-use super::discretize::{discretize, Discretization, DiscreteSs};
+use super::discretize::{discretize, DiscreteSs, Discretization};
 use super::state_space::{Mat, StateSpace};
 use crate::error::ControlError;
 use nalgebra::DVector;
@@ -20,7 +20,12 @@ impl LtiSim {
     /// Starts the plant at rest (`x = 0`, `t = 0`).
     pub fn new(ss: StateSpace) -> Self {
         let n = ss.order();
-        LtiSim { ss, x: DVector::zeros(n), t_s: 0.0, cache: None }
+        LtiSim {
+            ss,
+            x: DVector::zeros(n),
+            t_s: 0.0,
+            cache: None,
+        }
     }
 
     /// The time reached, seconds.
@@ -47,16 +52,25 @@ impl LtiSim {
                 detail: format!("{} values for {} inputs", u.len(), self.ss.inputs()),
             });
         }
-        let stale = self.cache.as_ref().is_none_or(|d| (d.dt_s - dt_s).abs() > 1e-12 * dt_s.max(1.0));
+        let stale = self
+            .cache
+            .as_ref()
+            .is_none_or(|d| (d.dt_s - dt_s).abs() > 1e-12 * dt_s.max(1.0));
         if stale {
             self.cache = Some(discretize(&self.ss, dt_s, Discretization::Zoh)?);
         }
-        let d = self.cache.as_ref().ok_or_else(|| ControlError::design("plant simulator", "no discretization"))?;
+        let d = self
+            .cache
+            .as_ref()
+            .ok_or_else(|| ControlError::design("plant simulator", "no discretization"))?;
         let u = DVector::from_column_slice(u);
         self.x = &d.phi * &self.x + &d.gamma * &u;
         self.t_s += dt_s;
         if self.x.iter().any(|v| !v.is_finite()) {
-            return Err(ControlError::Diverged { t_s: self.t_s, state: format!("plant state {:?}", self.x.as_slice()) });
+            return Err(ControlError::Diverged {
+                t_s: self.t_s,
+                state: format!("plant state {:?}", self.x.as_slice()),
+            });
         }
         Ok(&self.ss.c * &self.x + &self.ss.d * u)
     }

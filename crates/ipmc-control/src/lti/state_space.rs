@@ -56,7 +56,12 @@ impl StateSpace {
     /// A static gain matrix (no states).
     pub fn gain(d: Mat) -> Self {
         let (p, m) = d.shape();
-        StateSpace { a: Mat::zeros(0, 0), b: Mat::zeros(0, m), c: Mat::zeros(p, 0), d }
+        StateSpace {
+            a: Mat::zeros(0, 0),
+            b: Mat::zeros(0, m),
+            c: Mat::zeros(p, 0),
+            d,
+        }
     }
 
     /// Number of states.
@@ -107,7 +112,12 @@ impl StateSpace {
             b[(n - 1, 0)] = 1.0;
         }
         let c = Mat::from_fn(1, n, |_, k| num[k] - d * den[k]);
-        Ok(StateSpace { a, b, c, d: Mat::from_element(1, 1, d) })
+        Ok(StateSpace {
+            a,
+            b,
+            c,
+            d: Mat::from_element(1, 1, d),
+        })
     }
 
     /// A realization of a transfer-function matrix: each nonzero entry `(i, j)` is realized
@@ -204,7 +214,8 @@ impl StateSpace {
         if n == 0 {
             return Some(0);
         }
-        let sizes = super::minreal::krylov_block_sizes(&self.a.transpose(), &self.c.transpose(), rel_tol);
+        let sizes =
+            super::minreal::krylov_block_sizes(&self.a.transpose(), &self.c.transpose(), rel_tol);
         if sizes.iter().sum::<usize>() == n {
             Some(sizes.len())
         } else {

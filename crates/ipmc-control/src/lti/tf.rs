@@ -19,7 +19,9 @@ impl Tf {
     /// Builds `num/den`; fails on a zero denominator.
     pub fn new(num: Poly, den: Poly) -> Result<Self, ControlError> {
         if den.is_zero() {
-            return Err(ControlError::ZeroDenominator { name: "transfer function".into() });
+            return Err(ControlError::ZeroDenominator {
+                name: "transfer function".into(),
+            });
         }
         Ok(Tf { num, den })
     }
@@ -31,12 +33,18 @@ impl Tf {
 
     /// The zero transfer function (for G21 of eq 6.6).
     pub fn zero() -> Self {
-        Tf { num: Poly::zero(), den: Poly::constant(1.0) }
+        Tf {
+            num: Poly::zero(),
+            den: Poly::constant(1.0),
+        }
     }
 
     /// A static gain.
     pub fn gain(k: f64) -> Self {
-        Tf { num: Poly::constant(k), den: Poly::constant(1.0) }
+        Tf {
+            num: Poly::constant(k),
+            den: Poly::constant(1.0),
+        }
     }
 
     /// The numerator.
@@ -110,7 +118,11 @@ impl Tf {
 
     /// The product `self * other`, with common poles and zeros cancelled.
     pub fn mul(&self, other: &Tf) -> Tf {
-        Tf { num: self.num.mul(&other.num), den: self.den.mul(&other.den) }.minreal(CANCEL_TOL)
+        Tf {
+            num: self.num.mul(&other.num),
+            den: self.den.mul(&other.den),
+        }
+        .minreal(CANCEL_TOL)
     }
 
     /// The sum `self + other`, with common poles and zeros cancelled.
@@ -122,7 +134,11 @@ impl Tf {
             return self.clone();
         }
         if self.den == other.den {
-            return Tf { num: self.num.add(&other.num), den: self.den.clone() }.minreal(CANCEL_TOL);
+            return Tf {
+                num: self.num.add(&other.num),
+                den: self.den.clone(),
+            }
+            .minreal(CANCEL_TOL);
         }
         Tf {
             num: self.num.mul(&other.den).add(&other.num.mul(&self.den)),
@@ -138,12 +154,18 @@ impl Tf {
 
     /// The negation `-self`.
     pub fn neg(&self) -> Tf {
-        Tf { num: self.num.scale(-1.0), den: self.den.clone() }
+        Tf {
+            num: self.num.scale(-1.0),
+            den: self.den.clone(),
+        }
     }
 
     /// Multiplies by a constant.
     pub fn scale(&self, k: f64) -> Tf {
-        Tf { num: self.num.scale(k), den: self.den.clone() }
+        Tf {
+            num: self.num.scale(k),
+            den: self.den.clone(),
+        }
     }
 
     /// The inverse `den/num`; fails for the zero transfer function.
@@ -154,7 +176,10 @@ impl Tf {
                 reason: "the transfer function is zero and has no inverse".into(),
             });
         }
-        Ok(Tf { num: self.den.clone(), den: self.num.clone() })
+        Ok(Tf {
+            num: self.den.clone(),
+            den: self.num.clone(),
+        })
     }
 
     /// `q/(1 - q)` computed as `n/(d - n)`, exactly, without forming `1 - q`: the loop
@@ -168,7 +193,11 @@ impl Tf {
                 reason: "q(s) = 1, so I - Q is singular".into(),
             });
         }
-        Ok(Tf { num: self.num.clone(), den }.minreal(CANCEL_TOL))
+        Ok(Tf {
+            num: self.num.clone(),
+            den,
+        }
+        .minreal(CANCEL_TOL))
     }
 
     /// Cancels poles and zeros closer than `rel_tol` (relative to their magnitude, at least
@@ -183,8 +212,16 @@ impl Tf {
         // Exact factors of s cancel exactly; the other roots are matched numerically.
         let num_rest = Poly::from_ascending(self.num.ascending()[common_s..].to_vec());
         let den_rest = Poly::from_ascending(self.den.ascending()[common_s..].to_vec());
-        let mut zeros: Vec<C64> = num_rest.roots().into_iter().filter(|z| z.norm() > 0.0).collect();
-        let mut poles: Vec<C64> = den_rest.roots().into_iter().filter(|z| z.norm() > 0.0).collect();
+        let mut zeros: Vec<C64> = num_rest
+            .roots()
+            .into_iter()
+            .filter(|z| z.norm() > 0.0)
+            .collect();
+        let mut poles: Vec<C64> = den_rest
+            .roots()
+            .into_iter()
+            .filter(|z| z.norm() > 0.0)
+            .collect();
         let mut cancelled = false;
         let mut k = 0;
         while k < zeros.len() {
@@ -236,7 +273,10 @@ impl Tf {
         if d0 == 0.0 {
             return self.clone();
         }
-        Tf { num: self.num.scale(1.0 / d0), den: self.den.scale(1.0 / d0) }
+        Tf {
+            num: self.num.scale(1.0 / d0),
+            den: self.den.scale(1.0 / d0),
+        }
     }
 }
 

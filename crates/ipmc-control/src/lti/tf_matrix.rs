@@ -24,7 +24,11 @@ impl TfMatrix {
                 detail: format!("{} entries for a {rows}x{cols} matrix", entries.len()),
             });
         }
-        Ok(TfMatrix { rows, cols, entries })
+        Ok(TfMatrix {
+            rows,
+            cols,
+            entries,
+        })
     }
 
     /// A diagonal matrix.
@@ -34,7 +38,11 @@ impl TfMatrix {
         for (k, e) in entries.into_iter().enumerate() {
             all[k * n + k] = e;
         }
-        TfMatrix { rows: n, cols: n, entries: all }
+        TfMatrix {
+            rows: n,
+            cols: n,
+            entries: all,
+        }
     }
 
     /// Number of outputs.
@@ -62,7 +70,10 @@ impl TfMatrix {
         if self.cols != other.rows {
             return Err(ControlError::Dimension {
                 what: "transfer-function matrix product".into(),
-                detail: format!("{}x{} times {}x{}", self.rows, self.cols, other.rows, other.cols),
+                detail: format!(
+                    "{}x{} times {}x{}",
+                    self.rows, self.cols, other.rows, other.cols
+                ),
             });
         }
         let mut entries = Vec::with_capacity(self.rows * other.cols);
@@ -80,13 +91,20 @@ impl TfMatrix {
                 entries.push(acc);
             }
         }
-        Ok(TfMatrix { rows: self.rows, cols: other.cols, entries })
+        Ok(TfMatrix {
+            rows: self.rows,
+            cols: other.cols,
+            entries,
+        })
     }
 
     /// The determinant of a 2x2 matrix, `G11 G22 - G12 G21`.
     pub fn det2(&self) -> Result<Tf, ControlError> {
         self.require_2x2("determinant")?;
-        Ok(self.get(0, 0).mul(self.get(1, 1)).sub(&self.get(0, 1).mul(self.get(1, 0))))
+        Ok(self
+            .get(0, 0)
+            .mul(self.get(1, 1))
+            .sub(&self.get(0, 1).mul(self.get(1, 0))))
     }
 
     /// The inverse of a 2x2 matrix through the adjugate, `adj(G)/det(G)`, entry by entry
@@ -110,9 +128,19 @@ impl TfMatrix {
         ];
         let entries = adj
             .iter()
-            .map(|a| if a.is_zero() { Tf::zero() } else { a.mul(&inv_det) })
+            .map(|a| {
+                if a.is_zero() {
+                    Tf::zero()
+                } else {
+                    a.mul(&inv_det)
+                }
+            })
             .collect();
-        Ok(TfMatrix { rows: 2, cols: 2, entries })
+        Ok(TfMatrix {
+            rows: 2,
+            cols: 2,
+            entries,
+        })
     }
 
     fn require_2x2(&self, what: &str) -> Result<(), ControlError> {
@@ -121,7 +149,10 @@ impl TfMatrix {
         } else {
             Err(ControlError::Dimension {
                 what: format!("transfer-function matrix {what}"),
-                detail: format!("only 2x2 matrices are supported, got {}x{}", self.rows, self.cols),
+                detail: format!(
+                    "only 2x2 matrices are supported, got {}x{}",
+                    self.rows, self.cols
+                ),
             })
         }
     }

@@ -121,7 +121,10 @@ impl MracConfig {
         for (n, v) in [
             ("model_pole_rad_per_s", self.model_pole_rad_per_s),
             ("filter_pole_rad_per_s", self.filter_pole_rad_per_s),
-            ("signal_filter_pole_rad_per_s", self.signal_filter_pole_rad_per_s),
+            (
+                "signal_filter_pole_rad_per_s",
+                self.signal_filter_pole_rad_per_s,
+            ),
             ("gamma_speed", self.gamma_speed),
             ("gamma_heading", self.gamma_heading),
             ("speed_units_per_mps", self.speed_units_per_mps),

@@ -20,7 +20,10 @@
 use super::config::MracConfig;
 use super::filters::FilterBank;
 use super::hfg::{analyze, design_plant, MracStructure};
-use crate::controller::{check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, Measurement, Reference, Telemetry};
+use crate::controller::{
+    check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, Measurement, Reference,
+    Telemetry,
+};
 use crate::error::ControlError;
 use crate::lti::{Poly, StateSpace, Tf, C64};
 use crate::plant::LinearPlant;
@@ -64,10 +67,19 @@ impl MracController {
         let lam = cfg.filter_pole_rad_per_s;
         let a = cfg.model_pole_rad_per_s;
         let l_inv = siso(&Tf::from_descending(&[1.0], &[1.0, lam])?, "1/L")?;
-        let w_m = siso(&Tf::new(Poly::constant(a * lam), Poly::from_descending(&[1.0, a + lam, a * lam]))?, "W_m")?;
+        let w_m = siso(
+            &Tf::new(
+                Poly::constant(a * lam),
+                Poly::from_descending(&[1.0, a + lam, a * lam]),
+            )?,
+            "W_m",
+        )?;
         let omega_len = 4 * nf + 4;
         let prefilter = match cfg.bias_prefilter_rad_per_s {
-            Some(p) => Some(FilterBank::new(siso(&Tf::from_descending(&[p], &[1.0, p])?, "bias prefilter")?, 1)),
+            Some(p) => Some(FilterBank::new(
+                siso(&Tf::from_descending(&[p], &[1.0, p])?, "bias prefilter")?,
+                1,
+            )),
             None => None,
         };
         Ok(MracController {
@@ -102,7 +114,8 @@ impl MracController {
         let mut w = DVector::zeros(4 * nf + 4);
         for ch in 0..2 {
             w.rows_mut(ch * nf, nf).copy_from(self.u_filters.state(ch));
-            w.rows_mut(2 * nf + ch * nf, nf).copy_from(self.y_filters.state(ch));
+            w.rows_mut(2 * nf + ch * nf, nf)
+                .copy_from(self.y_filters.state(ch));
         }
         w[4 * nf] = y[0];
         w[4 * nf + 1] = y[1];
@@ -122,7 +135,12 @@ impl MracController {
 }
 
 impl Controller for MracController {
-    fn step(&mut self, reference: &Reference, measurement: &Measurement, dt_s: f64) -> Result<Command, ControlError> {
+    fn step(
+        &mut self,
+        reference: &Reference,
+        measurement: &Measurement,
+        dt_s: f64,
+    ) -> Result<Command, ControlError> {
         check_inputs(reference, measurement, dt_s)?;
         let sc = [self.cfg.speed_units_per_mps, self.cfg.heading_units_per_rad];
         let heading = self.unwrap.unwrap(measurement.heading_rad);
@@ -135,7 +153,8 @@ impl Controller for MracController {
         let e = [y[0] - y_m[0], y[1] - y_m[1]];
         let omega = self.omega(y, r);
         let n = omega.len();
-        let xi2: DVector<f64> = DVector::from_iterator(n, (0..n).map(|k| self.xi_filters.output(k)));
+        let xi2: DVector<f64> =
+            DVector::from_iterator(n, (0..n).map(|k| self.xi_filters.output(k)));
         let mut xi1 = DVector::zeros(n + 1);
         xi1.rows_mut(0, n).copy_from(&xi2);
         xi1[n] = self.xi_filters.output(n);
@@ -147,7 +166,9 @@ impl Controller for MracController {
         let dtheta2 = &xi2 * (-self.signs[1] * g2 * e[1]) - &self.theta2 * (sigma * g2);
         let u2 = omega.dot(&self.theta2) + xi2.dot(&dtheta2);
         let lim = self.cfg.limits;
-        let bias_bound = lim.peak_max_v.map_or(lim.bias_max_abs_v, |p| p.min(lim.bias_max_abs_v));
+        let bias_bound = lim
+            .peak_max_v
+            .map_or(lim.bias_max_abs_v, |p| p.min(lim.bias_max_abs_v));
         let u2_applied = u2.clamp(-bias_bound, bias_bound);
         let mut big_omega1 = DVector::zeros(n + 1);
         big_omega1.rows_mut(0, n).copy_from(&omega);
@@ -184,7 +205,10 @@ impl Controller for MracController {
         }
         let norm = (self.theta1.norm_squared() + self.theta2.norm_squared()).sqrt();
         if !norm.is_finite() {
-            return Err(ControlError::Diverged { t_s: measurement.t_s, state: "the MRAC parameters became non-finite".into() });
+            return Err(ControlError::Diverged {
+                t_s: measurement.t_s,
+                state: "the MRAC parameters became non-finite".into(),
+            });
         }
         self.telemetry = Telemetry {
             model_speed_mps: Some(y_m[0] / sc[0]),
@@ -192,7 +216,13 @@ impl Controller for MracController {
             parameter_norm: Some(norm),
             feedforward_amplitude_v: None,
         };
-        Ok(Command { amplitude_v: a_cmd, bias_v: b_cmd, frequency_hz: self.cfg.frequency_hz, saturated: sat, reference_clamped: false })
+        Ok(Command {
+            amplitude_v: a_cmd,
+            bias_v: b_cmd,
+            frequency_hz: self.cfg.frequency_hz,
+            saturated: sat,
+            reference_clamped: false,
+        })
     }
 
     fn reset(&mut self) {

@@ -20,7 +20,11 @@ impl FilterBank {
     /// A bank of `channels` filters realizing `ss` (SISO), at rest.
     pub fn new(ss: StateSpace, channels: usize) -> Self {
         let n = ss.order();
-        FilterBank { ss, sampled: None, states: vec![DVector::zeros(n); channels] }
+        FilterBank {
+            ss,
+            sampled: None,
+            states: vec![DVector::zeros(n); channels],
+        }
     }
 
     /// Number of states of one filter.
@@ -41,13 +45,22 @@ impl FilterBank {
     /// Holds `inputs[k]` on channel `k` for `dt_s` seconds.
     pub fn advance(&mut self, inputs: &[f64], dt_s: f64) -> Result<(), ControlError> {
         if inputs.len() != self.states.len() {
-            return Err(ControlError::Dimension { what: "filter bank".into(), detail: format!("{} inputs for {} channels", inputs.len(), self.states.len()) });
+            return Err(ControlError::Dimension {
+                what: "filter bank".into(),
+                detail: format!("{} inputs for {} channels", inputs.len(), self.states.len()),
+            });
         }
-        let stale = self.sampled.as_ref().is_none_or(|d| (d.dt_s - dt_s).abs() > 1e-9 * dt_s);
+        let stale = self
+            .sampled
+            .as_ref()
+            .is_none_or(|d| (d.dt_s - dt_s).abs() > 1e-9 * dt_s);
         if stale {
             self.sampled = Some(discretize(&self.ss, dt_s, Discretization::Zoh)?);
         }
-        let d = self.sampled.as_ref().ok_or_else(|| ControlError::design("mrac", "filter not sampled"))?;
+        let d = self
+            .sampled
+            .as_ref()
+            .ok_or_else(|| ControlError::design("mrac", "filter not sampled"))?;
         for (x, &u) in self.states.iter_mut().zip(inputs) {
             let next = &d.phi * &*x + d.gamma.column(0) * u;
             *x = next;
@@ -73,7 +86,8 @@ mod tests {
         // 1/Lambda with Lambda = (s + 1)^3: for a unit step, z = 1 - e^-t (1 + t + t^2/2),
         // z' = e^-t t^2/2.
         let lam = Poly::from_roots(&[crate::lti::C64::new(-1.0, 0.0); 3], 1.0);
-        let ss = StateSpace::from_tf(&Tf::new(Poly::constant(1.0), lam).unwrap(), "1/Lambda").unwrap();
+        let ss =
+            StateSpace::from_tf(&Tf::new(Poly::constant(1.0), lam).unwrap(), "1/Lambda").unwrap();
         let mut b = FilterBank::new(ss, 2);
         for _ in 0..200 {
             b.advance(&[1.0, 0.0], 0.01).unwrap();

@@ -73,11 +73,27 @@ pub fn factorize(b_o: &Mat, d_plus: [f64; 2]) -> Result<GainFactorization, Contr
     let d1 = Mat::from_diagonal(&nalgebra::DVector::from_column_slice(&[d1m, d2m / d1m]));
     let dp = Mat::from_diagonal(&nalgebra::DVector::from_column_slice(&d_plus));
     let s = &l1 * &dp * l1.transpose();
-    let d_s = Mat::from_diagonal(&nalgebra::DVector::from_column_slice(&[d1[(0, 0)] / d_plus[0], d1[(1, 1)] / d_plus[1]]));
+    let d_s = Mat::from_diagonal(&nalgebra::DVector::from_column_slice(&[
+        d1[(0, 0)] / d_plus[0],
+        d1[(1, 1)] / d_plus[1],
+    ]));
     let l1_inv = Mat::from_row_slice(2, 2, &[1.0, 0.0, -l1[(1, 0)], 1.0]);
-    let d_s_inv = Mat::from_diagonal(&nalgebra::DVector::from_column_slice(&[1.0 / d_s[(0, 0)], 1.0 / d_s[(1, 1)]]));
+    let d_s_inv = Mat::from_diagonal(&nalgebra::DVector::from_column_slice(&[
+        1.0 / d_s[(0, 0)],
+        1.0 / d_s[(1, 1)],
+    ]));
     let u_s = &d_s_inv * l1_inv.transpose() * &d_s * &u1;
-    Ok(GainFactorization { b_o: b_o.clone(), minors: [d1m, d2m], l1, d1, u1, d_plus: dp, s, d_s, u_s })
+    Ok(GainFactorization {
+        b_o: b_o.clone(),
+        minors: [d1m, d2m],
+        l1,
+        d1,
+        u1,
+        d_plus: dp,
+        s,
+        d_s,
+        u_s,
+    })
 }
 
 impl GainFactorization {
@@ -101,7 +117,11 @@ pub struct MracStructure {
 }
 
 /// The filtered plant `G diag(1, p/(s + p))` with outputs scaled by `output_scale`.
-pub fn design_plant(plant: &LinearPlant, bias_prefilter_rad_per_s: Option<f64>, output_scale: [f64; 2]) -> Result<TfMatrix, ControlError> {
+pub fn design_plant(
+    plant: &LinearPlant,
+    bias_prefilter_rad_per_s: Option<f64>,
+    output_scale: [f64; 2],
+) -> Result<TfMatrix, ControlError> {
     let f = match bias_prefilter_rad_per_s {
         Some(p) => Tf::from_descending(&[p], &[1.0, p])?,
         None => Tf::gain(1.0),
@@ -120,14 +140,22 @@ pub fn design_plant(plant: &LinearPlant, bias_prefilter_rad_per_s: Option<f64>, 
 pub fn analyze(g: &TfMatrix) -> Result<MracStructure, ControlError> {
     let realization = StateSpace::from_tf_matrix(g, "G")?.minimal(MINREAL_TOL);
     let n = realization.order();
-    let observability_index = realization.observability_index(1e-10).ok_or_else(|| ControlError::design("mrac", "the plant realization is not observable"))?;
+    let observability_index = realization
+        .observability_index(1e-10)
+        .ok_or_else(|| ControlError::design("mrac", "the plant realization is not observable"))?;
     let cb = realization.markov(1);
     let cab = realization.markov(2);
     let scale = cab.amax().max(cb.amax()).max(f64::MIN_POSITIVE);
     if cb.amax() > ZERO_TOL * scale {
         let rows: Vec<String> = (0..2)
             .map(|i| {
-                let rd: Vec<String> = (0..2).map(|j| g.get(i, j).relative_degree().map_or("inf".into(), |r| r.to_string())).collect();
+                let rd: Vec<String> = (0..2)
+                    .map(|j| {
+                        g.get(i, j)
+                            .relative_degree()
+                            .map_or("inf".into(), |r| r.to_string())
+                    })
+                    .collect();
                 format!("row {}: [{}]", i + 1, rd.join(", "))
             })
             .collect();
@@ -147,7 +175,12 @@ pub fn analyze(g: &TfMatrix) -> Result<MracStructure, ControlError> {
     }
     let gain = factorize(&cab, [1.0, 1.0])?;
     let _ = n;
-    Ok(MracStructure { realization, observability_index, cb, gain })
+    Ok(MracStructure {
+        realization,
+        observability_index,
+        cb,
+        gain,
+    })
 }
 
 #[cfg(test)]
@@ -161,10 +194,15 @@ mod tests {
     fn printed_plant_violates_uniform_relative_degree() {
         let g = design_plant(&NamedPlant::SeedEq8_2.plant(), None, SEED_UNITS).unwrap();
         let err = analyze(&g).unwrap_err().to_string();
-        assert!(err.contains("uniform relative degree") && err.contains("bias_prefilter_rad_per_s"), "{err}");
+        assert!(
+            err.contains("uniform relative degree") && err.contains("bias_prefilter_rad_per_s"),
+            "{err}"
+        );
         // Its Markov parameters in mm/s and degrees: C B has -0.94248 and 6.291 in column 2;
         // C A B = [[0.17691, 0.47124], [0, -1.7315]].
-        let ss = StateSpace::from_tf_matrix(&g, "G").unwrap().minimal(MINREAL_TOL);
+        let ss = StateSpace::from_tf_matrix(&g, "G")
+            .unwrap()
+            .minimal(MINREAL_TOL);
         let cb = ss.markov(1);
         let cab = ss.markov(2);
         assert!(cb[(0, 0)].abs() < 1e-12 && (cb[(0, 1)] + 0.94248).abs() < 1e-9);
@@ -181,7 +219,9 @@ mod tests {
     fn printed_b_o_entries_come_from_the_eq_8_6_plant() {
         // B_o11 = 2.176/0.005 = 435.2 mm/s/V (printed 435.28), B_o12 = 0.47124 (printed 0.4712).
         let g = design_plant(&NamedPlant::SeedEq8_6.plant(), None, SEED_UNITS).unwrap();
-        let ss = StateSpace::from_tf_matrix(&g, "G").unwrap().minimal(MINREAL_TOL);
+        let ss = StateSpace::from_tf_matrix(&g, "G")
+            .unwrap()
+            .minimal(MINREAL_TOL);
         let cab = ss.markov(2);
         assert!((cab[(0, 0)] - 435.2).abs() < 1e-6 && (cab[(0, 0)] - 435.28).abs() < 0.1);
         assert!((cab[(0, 1)] - 0.4712).abs() < 1e-4);
@@ -216,10 +256,20 @@ mod tests {
         let f = factorize(&b, [0.7, 2.0]).unwrap();
         assert!((&f.s * &f.d_s * &f.u_s - &b).amax() < 1e-12);
         assert!(f.s.clone().cholesky().is_some());
-        assert!((f.u_s[(0, 0)] - 1.0).abs() < 1e-12 && f.u_s[(1, 0)].abs() < 1e-12 && (f.u_s[(1, 1)] - 1.0).abs() < 1e-12);
+        assert!(
+            (f.u_s[(0, 0)] - 1.0).abs() < 1e-12
+                && f.u_s[(1, 0)].abs() < 1e-12
+                && (f.u_s[(1, 1)] - 1.0).abs() < 1e-12
+        );
         let singular = Mat::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
-        assert!(factorize(&singular, [1.0, 1.0]).unwrap_err().to_string().contains("det B_o"));
+        assert!(factorize(&singular, [1.0, 1.0])
+            .unwrap_err()
+            .to_string()
+            .contains("det B_o"));
         let zero_minor = Mat::from_row_slice(2, 2, &[0.0, 1.0, 1.0, 0.0]);
-        assert!(factorize(&zero_minor, [1.0, 1.0]).unwrap_err().to_string().contains("leading principal minor"));
+        assert!(factorize(&zero_minor, [1.0, 1.0])
+            .unwrap_err()
+            .to_string()
+            .contains("leading principal minor"));
     }
 }

@@ -24,26 +24,44 @@ pub struct TfConfig {
 impl TfConfig {
     /// The zero transfer function, `0/1`.
     pub fn zero() -> Self {
-        TfConfig { num: vec![0.0], den: vec![1.0] }
+        TfConfig {
+            num: vec![0.0],
+            den: vec![1.0],
+        }
     }
 
     /// From a typed transfer function.
     pub fn from_tf(g: &Tf) -> Self {
-        TfConfig { num: g.num().descending(), den: g.den().descending() }
+        TfConfig {
+            num: g.num().descending(),
+            den: g.den().descending(),
+        }
     }
 
     /// Checks the coefficients and builds the transfer function; `field` names it in errors.
     pub fn to_tf(&self, field: &str) -> Result<Tf, ControlError> {
         for (name, c) in [("num", &self.num), ("den", &self.den)] {
             if c.is_empty() {
-                return Err(ControlError::invalid(format!("{field}.{name}"), "[]", "give at least one coefficient (descending powers of s)"));
+                return Err(ControlError::invalid(
+                    format!("{field}.{name}"),
+                    "[]",
+                    "give at least one coefficient (descending powers of s)",
+                ));
             }
             if let Some(bad) = c.iter().find(|x| !x.is_finite()) {
-                return Err(ControlError::invalid(format!("{field}.{name}"), bad, "coefficients must be finite numbers"));
+                return Err(ControlError::invalid(
+                    format!("{field}.{name}"),
+                    bad,
+                    "coefficients must be finite numbers",
+                ));
             }
         }
         let g = Tf::from_descending(&self.num, &self.den).map_err(|_| {
-            ControlError::invalid(format!("{field}.den"), format!("{:?}", self.den), "the denominator must not be zero")
+            ControlError::invalid(
+                format!("{field}.den"),
+                format!("{:?}", self.den),
+                "the denominator must not be zero",
+            )
         })?;
         if !g.is_strictly_proper() {
             return Err(ControlError::invalid(
@@ -120,7 +138,13 @@ impl LinearPlant {
     /// Validates a plant file; `field` is the prefix for error paths (`plant` or
     /// `controller.plant`).
     pub fn from_config(cfg: &LinearPlantConfig, field: &str) -> Result<Self, ControlError> {
-        let p = |name: &str| if field.is_empty() { name.to_string() } else { format!("{field}.{name}") };
+        let p = |name: &str| {
+            if field.is_empty() {
+                name.to_string()
+            } else {
+                format!("{field}.{name}")
+            }
+        };
         let g11 = cfg.g11.to_tf(&p("g11"))?;
         let g12 = cfg.g12.to_tf(&p("g12"))?;
         let g21 = cfg.g21.to_tf(&p("g21"))?;
@@ -189,8 +213,17 @@ mod tests {
         let err = LinearPlant::from_config(&cfg, "plant").unwrap_err();
         assert!(err.to_string().contains("plant.g22.num"), "{err}");
         cfg.g22.num = vec![f64::NAN];
-        assert!(LinearPlant::from_config(&cfg, "plant").unwrap_err().to_string().contains("finite"));
-        cfg.g22 = TfConfig { num: vec![1.0], den: vec![0.0] };
-        assert!(LinearPlant::from_config(&cfg, "plant").unwrap_err().to_string().contains("plant.g22.den"));
+        assert!(LinearPlant::from_config(&cfg, "plant")
+            .unwrap_err()
+            .to_string()
+            .contains("finite"));
+        cfg.g22 = TfConfig {
+            num: vec![1.0],
+            den: vec![0.0],
+        };
+        assert!(LinearPlant::from_config(&cfg, "plant")
+            .unwrap_err()
+            .to_string()
+            .contains("plant.g22.den"));
     }
 }

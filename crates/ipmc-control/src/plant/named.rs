@@ -36,7 +36,11 @@ pub enum NamedPlant {
 
 impl NamedPlant {
     /// Every named plant.
-    pub const ALL: [NamedPlant; 3] = [NamedPlant::SeedEq8_2, NamedPlant::SeedEq6_2, NamedPlant::SeedEq8_6];
+    pub const ALL: [NamedPlant; 3] = [
+        NamedPlant::SeedEq8_2,
+        NamedPlant::SeedEq6_2,
+        NamedPlant::SeedEq8_6,
+    ];
 
     /// The name used in scenarios.
     pub fn name(self) -> &'static str {
@@ -54,27 +58,48 @@ impl NamedPlant {
 
     /// The names, for error messages.
     pub fn known() -> String {
-        NamedPlant::ALL.iter().map(|p| format!("`{}`", p.name())).collect::<Vec<_>>().join(", ")
+        NamedPlant::ALL
+            .iter()
+            .map(|p| format!("`{}`", p.name()))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     /// The plant file form.
     pub fn config(self) -> LinearPlantConfig {
         let g11 = match self {
-            NamedPlant::SeedEq8_2 => TfConfig { num: vec![0.002176], den: vec![12.3, 7.8955, 1.0] },
-            NamedPlant::SeedEq6_2 => TfConfig { num: vec![0.0023827], den: vec![0.005, 5.03, 1.0] },
-            NamedPlant::SeedEq8_6 => TfConfig { num: vec![0.002176], den: vec![0.005, 5.03, 1.0] },
+            NamedPlant::SeedEq8_2 => TfConfig {
+                num: vec![0.002176],
+                den: vec![12.3, 7.8955, 1.0],
+            },
+            NamedPlant::SeedEq6_2 => TfConfig {
+                num: vec![0.0023827],
+                den: vec![0.005, 5.03, 1.0],
+            },
+            NamedPlant::SeedEq8_6 => TfConfig {
+                num: vec![0.002176],
+                den: vec![0.005, 5.03, 1.0],
+            },
         };
         let description = match self {
             NamedPlant::SeedEq8_2 => "seed eq 8.2-8.4 (eq 6.1, 6.3, 6.5): G11 identified at 2.5 V",
             NamedPlant::SeedEq6_2 => "seed eq 6.2 (G11 at 3.5 V) with eq 6.3 and 6.5",
-            NamedPlant::SeedEq8_6 => "plant behind the seed's printed realization eq 8.6: eq 6.1 gain over eq 6.2 poles",
+            NamedPlant::SeedEq8_6 => {
+                "plant behind the seed's printed realization eq 8.6: eq 6.1 gain over eq 6.2 poles"
+            }
         };
         LinearPlantConfig {
             description: description.to_string(),
             g11,
-            g12: TfConfig { num: vec![-0.00094248, 0.0], den: vec![1.0, 0.5, 0.3948] },
+            g12: TfConfig {
+                num: vec![-0.00094248, 0.0],
+                den: vec![1.0, 0.5, 0.3948],
+            },
             g21: TfConfig::zero(),
-            g22: TfConfig { num: vec![0.1098, 0.03278], den: vec![1.0, 0.5738, 0.08212] },
+            g22: TfConfig {
+                num: vec![0.1098, 0.03278],
+                den: vec![1.0, 0.5738, 0.08212],
+            },
             identification: None,
         }
     }
@@ -109,7 +134,10 @@ impl PlantSpec {
         if lower.ends_with(".yaml") || lower.ends_with(".yml") {
             return Ok(PlantSpec::File(PathBuf::from(text)));
         }
-        Err(ControlError::UnknownPlant { name: text.to_string(), known: NamedPlant::known() })
+        Err(ControlError::UnknownPlant {
+            name: text.to_string(),
+            known: NamedPlant::known(),
+        })
     }
 }
 
@@ -135,9 +163,18 @@ mod tests {
 
     #[test]
     fn plant_spec_parsing() {
-        assert_eq!(PlantSpec::parse("seed-eq-8.2").unwrap(), PlantSpec::Named(NamedPlant::SeedEq8_2));
-        assert_eq!(PlantSpec::parse("runs/plant.yaml").unwrap(), PlantSpec::File("runs/plant.yaml".into()));
+        assert_eq!(
+            PlantSpec::parse("seed-eq-8.2").unwrap(),
+            PlantSpec::Named(NamedPlant::SeedEq8_2)
+        );
+        assert_eq!(
+            PlantSpec::parse("runs/plant.yaml").unwrap(),
+            PlantSpec::File("runs/plant.yaml".into())
+        );
         let err = PlantSpec::parse("seed-eq-9.9").unwrap_err().to_string();
-        assert!(err.contains("unknown plant `seed-eq-9.9`") && err.contains("seed-eq-8.2"), "{err}");
+        assert!(
+            err.contains("unknown plant `seed-eq-9.9`") && err.contains("seed-eq-8.2"),
+            "{err}"
+        );
     }
 }

@@ -165,9 +165,15 @@ impl SpeedYawGains {
     /// Validates; `field` is the section path (`controller`).
     pub fn validate(&self, field: &str) -> Result<(), ControlError> {
         require_non_negative(&format!("{field}.speed_gain_v_per_mps"), self.kp_speed)?;
-        require_non_negative(&format!("{field}.speed_integral_gain_v_per_m"), self.ki_speed)?;
+        require_non_negative(
+            &format!("{field}.speed_integral_gain_v_per_m"),
+            self.ki_speed,
+        )?;
         require_non_negative(&format!("{field}.heading_gain_v_per_rad"), self.kp_heading)?;
-        require_non_negative(&format!("{field}.heading_integral_gain_v_per_rad_s"), self.ki_heading)?;
+        require_non_negative(
+            &format!("{field}.heading_integral_gain_v_per_rad_s"),
+            self.ki_heading,
+        )?;
         require_positive(&format!("{field}.frequency_hz"), self.frequency_hz)?;
         require_finite(&format!("{field}.frequency_hz"), self.frequency_hz)?;
         self.steady.validate(&format!("{field}.steady_amplitude"))?;

@@ -10,7 +10,10 @@
 //! and its error would drive it further into the limit.
 
 use super::config::SpeedYawGains;
-use crate::controller::{check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, Measurement, Reference, Telemetry};
+use crate::controller::{
+    check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, Measurement, Reference,
+    Telemetry,
+};
 use crate::error::ControlError;
 
 /// The ch 5 / ch 7 controller.
@@ -26,9 +29,20 @@ pub struct SpeedYawController {
 
 impl SpeedYawController {
     /// Builds from validated gains; `field` names the section in errors.
-    pub fn new(gains: SpeedYawGains, name: &'static str, field: &str) -> Result<Self, ControlError> {
+    pub fn new(
+        gains: SpeedYawGains,
+        name: &'static str,
+        field: &str,
+    ) -> Result<Self, ControlError> {
         gains.validate(field)?;
-        Ok(SpeedYawController { gains, name, integral_speed_v: 0.0, integral_heading_v: 0.0, unwrap: HeadingUnwrapper::default(), last_feedforward_v: 0.0 })
+        Ok(SpeedYawController {
+            gains,
+            name,
+            integral_speed_v: 0.0,
+            integral_heading_v: 0.0,
+            unwrap: HeadingUnwrapper::default(),
+            last_feedforward_v: 0.0,
+        })
     }
 
     /// The gains in use.
@@ -38,7 +52,12 @@ impl SpeedYawController {
 }
 
 impl Controller for SpeedYawController {
-    fn step(&mut self, reference: &Reference, measurement: &Measurement, dt_s: f64) -> Result<Command, ControlError> {
+    fn step(
+        &mut self,
+        reference: &Reference,
+        measurement: &Measurement,
+        dt_s: f64,
+    ) -> Result<Command, ControlError> {
         check_inputs(reference, measurement, dt_s)?;
         let g = &self.gains;
         let heading = self.unwrap.unwrap(measurement.heading_rad);
@@ -63,7 +82,13 @@ impl Controller for SpeedYawController {
                 self.integral_heading_v += g.ki_heading * e_phi * dt_s;
             }
         }
-        Ok(Command { amplitude_v: a, bias_v: b, frequency_hz: g.frequency_hz, saturated: sat, reference_clamped: clamped })
+        Ok(Command {
+            amplitude_v: a,
+            bias_v: b,
+            frequency_hz: g.frequency_hz,
+            saturated: sat,
+            reference_clamped: clamped,
+        })
     }
 
     fn reset(&mut self) {
@@ -78,25 +103,43 @@ impl Controller for SpeedYawController {
     }
 
     fn telemetry(&self) -> Telemetry {
-        Telemetry { feedforward_amplitude_v: Some(self.last_feedforward_v), ..Default::default() }
+        Telemetry {
+            feedforward_amplitude_v: Some(self.last_feedforward_v),
+            ..Default::default()
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::config::{ProportionalConfig, PiConfig};
+    use super::super::config::{PiConfig, ProportionalConfig};
     use super::*;
 
     #[test]
     fn proportional_law_matches_eq_5_2_and_5_4() {
-        let mut c = SpeedYawController::new((&ProportionalConfig::default()).into(), "proportional", "controller").unwrap();
-        let r = Reference { speed_ref_mps: 5e-3, heading_ref_rad: 0.05 };
-        let m = Measurement { t_s: 0.0, speed_mps: 4e-3, heading_rad: 0.0 };
+        let mut c = SpeedYawController::new(
+            (&ProportionalConfig::default()).into(),
+            "proportional",
+            "controller",
+        )
+        .unwrap();
+        let r = Reference {
+            speed_ref_mps: 5e-3,
+            heading_ref_rad: 0.05,
+        };
+        let m = Measurement {
+            t_s: 0.0,
+            speed_mps: 4e-3,
+            heading_rad: 0.0,
+        };
         let cmd = c.step(&r, &m, 0.05).unwrap();
         // A = 1100 * 1e-3 + 2.342975 = 3.442975 V; B = 50 * 0.05 = 2.5 V; peak 5 V clips A to 2.5 V.
         assert!((cmd.bias_v - 2.5).abs() < 1e-12);
         assert!((cmd.amplitude_v - 2.5).abs() < 1e-12 && cmd.saturated.amplitude);
-        let r0 = Reference { speed_ref_mps: 5e-3, heading_ref_rad: 0.0 };
+        let r0 = Reference {
+            speed_ref_mps: 5e-3,
+            heading_ref_rad: 0.0,
+        };
         let cmd = c.step(&r0, &m, 0.05).unwrap();
         assert!((cmd.amplitude_v - 3.442975).abs() < 1e-9 && !cmd.saturated.any());
         assert_eq!(cmd.frequency_hz, 2.0);
@@ -106,16 +149,36 @@ mod tests {
 
     #[test]
     fn integrator_holds_while_clipped() {
-        let mut c = SpeedYawController::new((&PiConfig::default()).into(), "pi", "controller").unwrap();
-        let r = Reference { speed_ref_mps: 10e-3, heading_ref_rad: 0.0 };
-        let m = Measurement { t_s: 0.0, speed_mps: 0.0, heading_rad: 0.0 };
+        let mut c =
+            SpeedYawController::new((&PiConfig::default()).into(), "pi", "controller").unwrap();
+        let r = Reference {
+            speed_ref_mps: 10e-3,
+            heading_ref_rad: 0.0,
+        };
+        let m = Measurement {
+            t_s: 0.0,
+            speed_mps: 0.0,
+            heading_rad: 0.0,
+        };
         for _ in 0..100 {
             let cmd = c.step(&r, &m, 0.1).unwrap();
             assert!(cmd.saturated.amplitude);
         }
         assert_eq!(c.integral_speed_v, 0.0);
         c.reset();
-        let cmd = c.step(&Reference { speed_ref_mps: 5e-3, heading_ref_rad: 0.0 }, &Measurement { speed_mps: 5e-3, ..m }, 0.1).unwrap();
+        let cmd = c
+            .step(
+                &Reference {
+                    speed_ref_mps: 5e-3,
+                    heading_ref_rad: 0.0,
+                },
+                &Measurement {
+                    speed_mps: 5e-3,
+                    ..m
+                },
+                0.1,
+            )
+            .unwrap();
         assert!((cmd.amplitude_v - 2.342975).abs() < 1e-6);
     }
 }

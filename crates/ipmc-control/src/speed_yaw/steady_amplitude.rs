@@ -41,7 +41,11 @@ fn eq_5_3_max() -> f64 {
 
 impl Default for SteadyAmplitudeConfig {
     fn default() -> Self {
-        SteadyAmplitudeConfig { coefficients: eq_5_3(), speed_min_mps: eq_5_3_min(), speed_max_mps: eq_5_3_max() }
+        SteadyAmplitudeConfig {
+            coefficients: eq_5_3(),
+            speed_min_mps: eq_5_3_min(),
+            speed_max_mps: eq_5_3_max(),
+        }
     }
 }
 
@@ -56,7 +60,8 @@ impl SteadyAmplitudeConfig {
             ));
         }
         require_positive(&format!("{field}.speed_min_mps"), self.speed_min_mps)?;
-        if !(self.speed_max_mps > self.speed_min_mps) {
+        if self.speed_max_mps.partial_cmp(&self.speed_min_mps) != Some(std::cmp::Ordering::Greater)
+        {
             return Err(ControlError::invalid(
                 format!("{field}.speed_max_mps"),
                 self.speed_max_mps,
