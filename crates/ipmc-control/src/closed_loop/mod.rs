@@ -1,7 +1,13 @@
-//! Closed-loop runs of a controller against a plant, and their record.
+//! Closed-loop runs of a controller against a plant: a linear plant sampled exactly
+//! ([`run_linear`]), or any [`Vehicle`] (the nonlinear simulator, a real vehicle) with a
+//! measurement filter ([`run`]); and their record.
 
 mod linear;
 mod record;
+mod run;
+mod vehicle;
 
 pub use linear::{run_linear, LinearRunOptions};
 pub use record::{ClosedLoopRecord, LoopSample};
+pub use run::{run, ClosedLoopConfig, MeasurementFilter};
+pub use vehicle::{LinearSample, LinearVehicle, Vehicle};
