@@ -218,36 +218,80 @@ fn merge(base: &mut Value, over: &Value) {
     }
 }
 
-/// Applies one `key.path=value` override; the value is parsed as YAML (`0.05`, `true`, `[1, 2]`).
+/// Applies one `key.path=value` override; the value is parsed as YAML (`0.05`, `true`,
+/// `[1, 2]`). List items are addressed as `name[k]` (`input.segments[1].bias_v=0.5`).
 fn apply_set(tree: &mut Value, set: &str) -> anyhow::Result<()> {
     let (key, raw) = set.split_once('=').ok_or_else(|| {
         anyhow!("--set `{set}`: expected key.path=value, for example --set model.elements=3")
     })?;
     let value: Value = serde_yaml::from_str(raw)
         .map_err(|e| anyhow!("--set `{set}`: the value is not valid YAML: {e}"))?;
-    let mut node = tree;
-    let parts: Vec<&str> = key.split('.').collect();
-    for (i, part) in parts.iter().enumerate() {
-        if part.is_empty() {
+    // Split `a.b[2].c` into steps: Key("a"), Key("b"), Index(2), Key("c").
+    enum Step<'a> {
+        Key(&'a str),
+        Index(usize),
+    }
+    let mut steps = Vec::new();
+    for part in key.split('.') {
+        let (name, rest) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        if name.is_empty() {
             return Err(anyhow!("--set `{set}`: empty component in the key path"));
         }
-        let map = match node {
-            Value::Mapping(m) => m,
-            _ => {
-                return Err(anyhow!(
-                    "--set `{set}`: `{}` is not a section, cannot set `{part}` inside it",
-                    parts[..i].join(".")
-                ))
+        steps.push(Step::Key(name));
+        let mut rest = rest;
+        while let Some(r) = rest.strip_prefix('[') {
+            let close = r
+                .find(']')
+                .ok_or_else(|| anyhow!("--set `{set}`: missing `]` in the key path"))?;
+            let k: usize = r[..close]
+                .parse()
+                .map_err(|_| anyhow!("--set `{set}`: `{}` is not a list index", &r[..close]))?;
+            steps.push(Step::Index(k));
+            rest = &r[close + 1..];
+        }
+    }
+    let mut node = tree;
+    let last = steps.len() - 1;
+    for (i, step) in steps.into_iter().enumerate() {
+        node = match step {
+            Step::Key(name) => {
+                let map = match node {
+                    Value::Mapping(m) => m,
+                    _ => return Err(anyhow!(
+                        "--set `{set}`: cannot set `{name}` inside a value that is not a section"
+                    )),
+                };
+                let k = Value::from(name);
+                if i == last {
+                    map.insert(k, value);
+                    return Ok(());
+                }
+                map.entry(k)
+                    .or_insert_with(|| Value::Mapping(Default::default()))
+            }
+            Step::Index(k) => {
+                let seq = match node {
+                    Value::Sequence(s) => s,
+                    _ => {
+                        return Err(anyhow!(
+                            "--set `{set}`: `[{k}]` indexes a value that is not a list"
+                        ))
+                    }
+                };
+                let len = seq.len();
+                let slot = seq.get_mut(k).ok_or_else(|| {
+                    anyhow!("--set `{set}`: index {k} is out of range (the list has {len} items)")
+                })?;
+                if i == last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
             }
         };
-        let k = Value::from(*part);
-        if i + 1 == parts.len() {
-            map.insert(k, value);
-            return Ok(());
-        }
-        node = map
-            .entry(k)
-            .or_insert_with(|| Value::Mapping(Default::default()));
     }
     Ok(())
 }
@@ -309,6 +353,9 @@ mod tests {
         let e = load(None, &["model.fin.length_m=-1".into()]).unwrap_err();
         assert!(e.to_string().contains("model.fin.length_m"), "{e}");
         let e = load(None, &["model.elements".into()]).unwrap_err();
+        assert!(e.to_string().contains("key.path=value"), "{e}");
+        let e = load(None, &["input.segments[0].bias_v=1".into()]).unwrap_err();
+        assert!(e.to_string().contains("not a list"), "{e}");
         assert!(e.to_string().contains("key.path=value"), "{e}");
     }
 }

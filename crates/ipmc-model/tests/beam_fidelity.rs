@@ -10,11 +10,11 @@ use ipmc_model::{
     InputConfig, Medium, ModelConfig, ModelKind, Preset, VehicleModel, VoltageSource,
 };
 
-fn tight(method: Method) -> SolverOptions {
+fn tight(method: Method, rtol: f64) -> SolverOptions {
     SolverOptions {
         method,
-        rtol: 1e-10,
-        atol: 1e-14,
+        rtol,
+        atol: rtol * 1e-4,
         max_step_s: 1e-3,
         ..SolverOptions::default()
     }
@@ -29,8 +29,9 @@ fn zero_input() -> Arc<dyn VoltageSource> {
 }
 
 /// Runs a free oscillation from a bent, resting fin and returns the relative energy drift
-/// over `duration_s`.
-fn energy_drift(kind: ModelKind, velocity_terms: bool, duration_s: f64) -> f64 {
+/// over `duration_s`. The fin starts in its first elastic mode with a 0.3 rad tip slope (a
+/// large deflection, so the geometric nonlinearity couples the modes).
+fn energy_drift(kind: ModelKind, velocity_terms: bool, duration_s: f64, rtol: f64) -> f64 {
     let mut cfg = ModelConfig {
         kind,
         elements: 2,
@@ -42,17 +43,17 @@ fn energy_drift(kind: ModelKind, velocity_terms: bool, duration_s: f64) -> f64 {
     let mut model = VehicleModel::new(&cfg, vec![]).unwrap();
     let mut y = model.rest_state();
     let h = model.kinematics().layout().head_dofs();
-    let le = cfg.fin.length_m / 2.0;
-    // An arc of curvature 8/m: a large deflection (0.34 rad at the tip), started at rest.
-    let kappa = 8.0;
-    for i in 0..2 {
-        y[h + 2 * i] = kappa * le * le / 2.0;
-        y[h + 2 * i + 1] = kappa * le;
+    let (omega, phi) = model.lowest_elastic_mode();
+    // The first mode of the 4.3 cm fin in air is 4.8 Hz (Euler-Bernoulli: 4.82 Hz).
+    assert!((omega / std::f64::consts::TAU - 4.8).abs() < 0.4, "{omega}");
+    let amplitude = 0.3 / phi[h + 3];
+    for (k, p) in phi.iter().enumerate() {
+        y[k] = amplitude * p;
     }
     let e0 = model.energy(&y).total_j();
     let mut sim = ipmc_model::sim::Simulator::from_state(
         model,
-        &tight(Method::Dopri5),
+        &tight(Method::Dopri5, rtol),
         zero_input(),
         0.0,
         &y,
@@ -72,19 +73,19 @@ fn energy_drift(kind: ModelKind, velocity_terms: bool, duration_s: f64) -> f64 {
 
 #[test]
 fn clamped_beam_conserves_energy_without_water_and_input() {
-    let drift = energy_drift(ModelKind::Cantilever, true, 10.0);
+    let drift = energy_drift(ModelKind::Cantilever, true, 10.0, 1e-8);
     assert!(drift < 1e-6, "relative energy drift {drift:.3e} over 10 s");
 }
 
 #[test]
 fn free_vehicle_conserves_energy_in_air() {
-    let drift = energy_drift(ModelKind::Vehicle, true, 10.0);
+    let drift = energy_drift(ModelKind::Vehicle, true, 10.0, 1e-8);
     assert!(drift < 1e-6, "relative energy drift {drift:.3e} over 10 s");
 }
 
 #[test]
 fn dropping_velocity_products_as_eq_4_9_breaks_energy_conservation() {
-    let drift = energy_drift(ModelKind::Vehicle, false, 10.0);
+    let drift = energy_drift(ModelKind::Vehicle, false, 2.0, 1e-7);
     assert!(drift > 1e-3, "expected a visible drift, got {drift:.3e}");
 }
 

@@ -361,6 +361,54 @@ impl VehicleModel {
         DMat::from_row_slice(nd, nd, &self.mass)
     }
 
+    /// The stiffness matrix `K` of eq 3.17/4.7 (constant: the element frames carry the
+    /// geometric nonlinearity).
+    pub fn stiffness_matrix(&self) -> DMat {
+        let nd = self.dofs();
+        let hd = self.kin.layout().head_dofs();
+        let mut k = DMat::zeros(nd, nd);
+        for (i, ke) in self.stiffness.iter().enumerate() {
+            let c = hd + 2 * i;
+            for a in 0..2 {
+                for b in 0..2 {
+                    k[(c + a, c + b)] = ke[(a, b)];
+                }
+            }
+        }
+        k
+    }
+
+    /// The lowest elastic mode at the undeformed configuration: its angular frequency
+    /// (rad/s) and its shape in the coordinates (mass-normalized), from `K phi = w^2 M phi`.
+    /// Rigid-body modes of a free vehicle (zero frequency) are skipped.
+    pub fn lowest_elastic_mode(&mut self) -> (f64, crate::math::DVec) {
+        let nd = self.dofs();
+        let m = self.mass_matrix(&vec![0.0; nd]);
+        let k = self.stiffness_matrix();
+        // M = L L^T; solve the standard problem L^-1 K L^-T x = w^2 x.
+        let l = m
+            .cholesky()
+            .map(|c| c.l())
+            .unwrap_or_else(|| DMat::identity(nd, nd));
+        let linv = l
+            .clone()
+            .try_inverse()
+            .unwrap_or_else(|| DMat::identity(nd, nd));
+        let a = &linv * k * linv.transpose();
+        let a = 0.5 * (&a + a.transpose());
+        let eig = a.symmetric_eigen();
+        let scale = eig.eigenvalues.abs().max().max(1e-300);
+        let mut best: Option<(f64, usize)> = None;
+        for (j, &lam) in eig.eigenvalues.iter().enumerate() {
+            if lam > 1e-9 * scale && best.map(|(b, _)| lam < b).unwrap_or(true) {
+                best = Some((lam, j));
+            }
+        }
+        let (lam, j) = best.unwrap_or((0.0, 0));
+        let x = eig.eigenvectors.column(j).into_owned();
+        (lam.sqrt(), linv.transpose() * x)
+    }
+
     /// Kinetic and elastic energy of state `y`.
     pub fn energy(&mut self, y: &[f64]) -> Energy {
         let nd = self.dofs();
