@@ -156,6 +156,11 @@ impl<C: Connector> Session<C> {
         })
     }
 
+    /// The link configuration.
+    pub fn link_config(&self) -> &LinkConfig {
+        self.codec.config()
+    }
+
     /// The supervisor (phase, setpoint, last telemetry).
     pub fn supervisor(&self) -> &Supervisor {
         &self.supervisor

@@ -171,7 +171,7 @@ fn drives_the_vehicle_and_stops_it_at_the_end() {
         assert_eq!(rig.firmware.state(), VehicleState::Stopped);
         assert_eq!(rig.firmware.output_v(rig.t), 0.0);
         let telemetry = rig.session.supervisor().last_telemetry().unwrap();
-        assert!((telemetry.supply_v() - 7.4).abs() < 1e-9);
+        assert!((telemetry.supply_v() - 6.0).abs() < 1e-9);
     }
 }
 
@@ -458,14 +458,14 @@ fn a_vehicle_fault_stops_the_run() {
     let outcome = rig
         .run_until(5.0, |r| {
             if r.t >= 2.0 {
-                r.firmware.set_supply_v(5.6);
+                r.firmware.set_supply_v(4.6);
             }
         })
         .unwrap();
     match outcome.reason {
         StopReason::VehicleFault { code, detail, .. } => {
             assert_eq!(code, 2);
-            assert_eq!(detail, 5600);
+            assert_eq!(detail, 4600);
         }
         other => panic!("{other:?}"),
     }

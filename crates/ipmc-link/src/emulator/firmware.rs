@@ -21,9 +21,10 @@ use crate::protocol::{FaultCode, Message, Telemetry, VehicleState, Waveform, PRO
 pub struct FirmwareConfig {
     /// Watchdog time, s. Default 1.0.
     pub watchdog_s: f64,
-    /// Battery voltage, V. Default 7.4 (a two-cell lithium polymer pack).
+    /// Battery voltage, V. Default 6.0: the seed's autonomous vehicle carries two 3 V
+    /// batteries (ch 4.5-4.6).
     pub supply_v: f64,
-    /// Below this supply the output is cut, V. Default 6.0.
+    /// Below this supply the output is cut, V. Default 5.0.
     pub low_supply_v: f64,
     /// PWM duty update rate, Hz. Default 500 (250 samples per period at 2 Hz).
     pub pwm_sample_rate_hz: f64,
@@ -37,8 +38,8 @@ impl Default for FirmwareConfig {
     fn default() -> Self {
         FirmwareConfig {
             watchdog_s: 1.0,
-            supply_v: 7.4,
-            low_supply_v: 6.0,
+            supply_v: 6.0,
+            low_supply_v: 5.0,
             pwm_sample_rate_hz: 500.0,
             telemetry_period_s: 0.2,
             max_output_v: 5.0,
@@ -314,7 +315,7 @@ mod tests {
         assert_eq!(fw.state(), VehicleState::Driving);
         // Sample the output over one period: extremes within one PWM step of 3.5 and -2.5 V,
         // mean within a step of the bias.
-        let step = 2.0 * 7.4 / 255.0;
+        let step = 2.0 * 6.0 / 255.0;
         let n = 5000;
         let vs: Vec<f64> = (0..n)
             .map(|k| fw.output_v(0.5 * k as f64 / n as f64))
@@ -357,7 +358,7 @@ mod tests {
         fw.handle_payload(0.3, &drive(2, 3.0, 0.0));
         let after = fw.output_v(0.3);
         assert!(
-            (before - after).abs() <= 2.0 * 7.4 / 255.0,
+            (before - after).abs() <= 2.0 * 6.0 / 255.0,
             "{before} {after}"
         );
     }
@@ -366,11 +367,11 @@ mod tests {
     fn low_supply_faults_and_refuses_drive() {
         let mut fw = Firmware::new(FirmwareConfig::default(), 0.0).unwrap();
         fw.handle_payload(0.0, &drive(1, 3.0, 0.0));
-        fw.set_supply_v(5.5);
+        fw.set_supply_v(4.6);
         let out = fw.poll(0.1);
         assert!(out.contains(&Message::Fault {
             code: FaultCode::LowSupply,
-            detail: 5500
+            detail: 4600
         }));
         assert_eq!(fw.output_v(0.2), 0.0);
         assert!(matches!(

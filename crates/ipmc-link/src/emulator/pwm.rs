@@ -9,8 +9,8 @@
 //! v = V_s (2 d / 255 - 1),   d = round((v_target / V_s + 1) 255 / 2),   d in 0 ..= 255
 //! ```
 //!
-//! held constant between sample instants: a staircase with steps of `2 V_s / 255` (58 mV from
-//! a 7.4 V battery). The target is saturated at the IPMC limit before quantising, and a level
+//! held constant between sample instants: a staircase with steps of `2 V_s / 255` (47 mV from
+//! the seed vehicle's 6 V of batteries). The target is saturated at the IPMC limit before quantising, and a level
 //! that rounds past the limit is moved one step towards zero.
 
 /// The PWM output stage.
