@@ -1,0 +1,12 @@
+//! The map (ch 7.1.1): workspace bounds, polygon obstacles, start and goal poses, the
+//! vehicle rectangle and the planner settings, as read from a map file, and their
+//! validation into a [`Problem`] the planners can use.
+
+mod config;
+mod problem;
+
+pub use config::{
+    Fallback, FinEnvelope, LatticeConfig, MapConfig, ObstacleConfig, PlannerConfig, PoseConfig,
+    TimingConfig, VehicleConfig, WorkspaceConfig,
+};
+pub use problem::{Obstacle, Pose, Problem, Vehicle, Workspace};

@@ -1,0 +1,323 @@
+//! The complete fallback: hybrid A* over forward circular arcs (curvature in
+//! {-1, -1/2, 0, 1/2, 1} x 1/R_min, never backwards) on an (x, y, heading) lattice, with a
+//! Dubins "analytic shot" that lands exactly on the goal pose.
+//!
+//! Heuristic: the larger of the obstacle-free Dubins length and an obstacle-aware grid
+//! distance from the goal (8-connected Dijkstra over the cells whose centres are free in
+//! the grown world), so dead ends are recognized early. The search is bounded: it stops
+//! when the open list is empty (the goal is unreachable at this resolution) or after
+//! `max_expansions` expansions, and says which.
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+
+use super::dubins::dubins_paths;
+use super::greedy::advance_arc;
+use crate::geometry::{wrap_two_pi, Vec2};
+use crate::map::{LatticeConfig, Pose};
+use crate::path::{Path, PathSample, PlannerKind};
+use crate::world::World;
+
+/// How the fallback search ended without a path.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SearchFailure {
+    /// Every reachable lattice state was expanded: the goal is unreachable.
+    Exhausted {
+        /// States expanded.
+        expanded: usize,
+    },
+    /// The expansion budget ran out first.
+    Budget {
+        /// States expanded.
+        expanded: usize,
+    },
+    /// The goal's cell is not connected to the start's in the obstacle-aware grid.
+    Disconnected,
+}
+
+impl SearchFailure {
+    /// A one-line explanation for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            SearchFailure::Exhausted { expanded } => format!(
+                "hybrid A* expanded all {expanded} reachable states without reaching the goal pose: unreachable for a forward-only vehicle with this turning radius"
+            ),
+            SearchFailure::Budget { expanded } => format!(
+                "hybrid A* gave up after its budget of {expanded} expansions (raise planner.lattice.max_expansions, or coarsen cell_m)"
+            ),
+            SearchFailure::Disconnected => "the goal is not connected to the start: no gap wide enough for the grown vehicle leads there".into(),
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Node {
+    pose: Pose,
+    g: f64,
+    parent: Option<usize>,
+    kappa: f64,
+}
+
+#[derive(PartialEq)]
+struct Open {
+    f: f64,
+    idx: usize,
+}
+impl Eq for Open {}
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.f.total_cmp(&self.f).then(other.idx.cmp(&self.idx))
+    }
+}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// Obstacle-aware distance-to-goal grid (m) for the centre of mass.
+struct GridHeuristic {
+    origin: Vec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    dist: Vec<f64>,
+}
+
+impl GridHeuristic {
+    fn new(world: &World, cell: f64) -> Self {
+        let b = world.free_box;
+        let nx = ((b.max.x - b.min.x) / cell).ceil().max(1.0) as usize;
+        let ny = ((b.max.y - b.min.y) / cell).ceil().max(1.0) as usize;
+        let origin = b.min;
+        let center = |i: usize, j: usize| origin + Vec2::new((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell);
+        let free: Vec<bool> = (0..nx * ny)
+            .map(|k| !world.point_blocked(center(k % nx, k / nx)))
+            .collect();
+        let mut dist = vec![f64::INFINITY; nx * ny];
+        let goal = world.problem.goal.com();
+        let gi = (((goal.x - origin.x) / cell).floor().max(0.0) as usize).min(nx - 1);
+        let gj = (((goal.y - origin.y) / cell).floor().max(0.0) as usize).min(ny - 1);
+        let mut heap = BinaryHeap::new();
+        // The goal cell is seeded even if its centre is blocked (the goal itself is free).
+        dist[gj * nx + gi] = 0.0;
+        heap.push(Open { f: 0.0, idx: gj * nx + gi });
+        let diag = cell * std::f64::consts::SQRT_2;
+        while let Some(Open { f, idx }) = heap.pop() {
+            if f > dist[idx] {
+                continue;
+            }
+            let (i, j) = ((idx % nx) as i64, (idx / nx) as i64);
+            for (di, dj, c) in [
+                (1, 0, cell),
+                (-1, 0, cell),
+                (0, 1, cell),
+                (0, -1, cell),
+                (1, 1, diag),
+                (1, -1, diag),
+                (-1, 1, diag),
+                (-1, -1, diag),
+            ] {
+                let (a, bb) = (i + di, j + dj);
+                if a < 0 || bb < 0 || a >= nx as i64 || bb >= ny as i64 {
+                    continue;
+                }
+                let k = bb as usize * nx + a as usize;
+                if !free[k] {
+                    continue;
+                }
+                let nd = f + c;
+                if nd < dist[k] {
+                    dist[k] = nd;
+                    heap.push(Open { f: nd, idx: k });
+                }
+            }
+        }
+        Self {
+            origin,
+            cell,
+            nx,
+            ny,
+            dist,
+        }
+    }
+
+    fn at(&self, p: Vec2) -> f64 {
+        let i = ((p.x - self.origin.x) / self.cell).floor();
+        let j = ((p.y - self.origin.y) / self.cell).floor();
+        if i < 0.0 || j < 0.0 || i >= self.nx as f64 || j >= self.ny as f64 {
+            return f64::INFINITY;
+        }
+        let d = self.dist[j as usize * self.nx + i as usize];
+        // Cell centres are up to half a diagonal from p: subtract it so the grid distance
+        // stays close to a lower bound.
+        (d - self.cell * std::f64::consts::FRAC_1_SQRT_2).max(0.0)
+    }
+}
+
+/// Runs the fallback search from the start to the exact goal pose.
+pub fn hybrid_astar(world: &World, lat: &LatticeConfig, step_m: f64) -> Result<Path, SearchFailure> {
+    let prob = &world.problem;
+    let v = prob.vehicle;
+    let rho = v.min_turn_radius_m;
+    let kmax = 1.0 / rho;
+    let start = prob.start;
+    let goal = prob.goal;
+    let grid = GridHeuristic::new(world, lat.cell_m);
+    if !grid.at(start.com()).is_finite() {
+        return Err(SearchFailure::Disconnected);
+    }
+    let heuristic = |p: &Pose| {
+        let dub = super::dubins::dubins_length(p, &goal, rho);
+        let g = grid.at(p.com());
+        if dub.is_finite() { dub.max(g) } else { g }
+    };
+    let b = world.free_box;
+    let key = |p: &Pose| {
+        let i = ((p.x_m - b.min.x) / lat.cell_m).floor() as i64;
+        let j = ((p.y_m - b.min.y) / lat.cell_m).floor() as i64;
+        let h = (wrap_two_pi(p.heading_rad) / std::f64::consts::TAU * lat.heading_bins as f64).floor() as i64
+            % lat.heading_bins as i64;
+        (i, j, h)
+    };
+    let curvatures = [0.0, 0.5 * kmax, -0.5 * kmax, kmax, -kmax];
+    let len = lat.primitive_length_m;
+    let sub = (len / step_m).ceil().max(1.0) as usize;
+    let ds = len / sub as f64;
+
+    let mut nodes = vec![Node {
+        pose: start,
+        g: 0.0,
+        parent: None,
+        kappa: 0.0,
+    }];
+    let mut best_g: HashMap<(i64, i64, i64), f64> = HashMap::new();
+    let mut closed: HashMap<(i64, i64, i64), ()> = HashMap::new();
+    best_g.insert(key(&start), 0.0);
+    let mut open = BinaryHeap::new();
+    open.push(Open {
+        f: heuristic(&start),
+        idx: 0,
+    });
+    let mut expanded = 0usize;
+    while let Some(Open { idx, .. }) = open.pop() {
+        let node = nodes[idx];
+        let k = key(&node.pose);
+        if closed.contains_key(&k) {
+            continue;
+        }
+        closed.insert(k, ());
+        expanded += 1;
+        if expanded > lat.max_expansions {
+            return Err(SearchFailure::Budget { expanded: expanded - 1 });
+        }
+        // Analytic shot: often when close, now and then when far.
+        let to_goal = (node.pose.com() - goal.com()).length();
+        if to_goal < 6.0 * rho || expanded % 10 == 1 {
+            if let Some(shot) = dubins_shot(world, &node.pose, &goal, rho, step_m) {
+                return Ok(assemble(&nodes, idx, shot, sub, ds));
+            }
+        }
+        for &kappa in &curvatures {
+            let mut p = node.pose;
+            let mut ok = true;
+            for _ in 0..sub {
+                let q = advance_arc(&p, kappa, ds);
+                if world.step_hit(&p, &q, ds).is_some() {
+                    ok = false;
+                    break;
+                }
+                p = q;
+            }
+            if !ok {
+                continue;
+            }
+            let ck = key(&p);
+            if closed.contains_key(&ck) {
+                continue;
+            }
+            // Arc length, plus small costs for turning and for changing the turn, which
+            // keep the path smooth for the tracking controller.
+            let turn_cost = 0.05 * len * (kappa.abs() / kmax);
+            let switch_cost = if (kappa - node.kappa).abs() > 1e-12 { 0.02 * len } else { 0.0 };
+            let g = node.g + len + turn_cost + switch_cost;
+            if best_g.get(&ck).is_some_and(|&old| old <= g) {
+                continue;
+            }
+            let h = heuristic(&p);
+            if !h.is_finite() {
+                continue;
+            }
+            best_g.insert(ck, g);
+            nodes.push(Node {
+                pose: p,
+                g,
+                parent: Some(idx),
+                kappa,
+            });
+            open.push(Open {
+                f: g + h,
+                idx: nodes.len() - 1,
+            });
+        }
+    }
+    Err(SearchFailure::Exhausted { expanded })
+}
+
+/// The first collision-free Dubins path from `from` to `goal`, sampled every `step_m` or
+/// finer, as poses after `from`.
+fn dubins_shot(world: &World, from: &Pose, goal: &Pose, rho: f64, step_m: f64) -> Option<Vec<(Pose, f64)>> {
+    for path in dubins_paths(from, goal, rho).into_iter().take(3) {
+        let total = path.length_m();
+        let n = (total / step_m).ceil().max(1.0) as usize;
+        let ds = total / n as f64;
+        let mut prev = *from;
+        let mut out = Vec::with_capacity(n);
+        let mut ok = true;
+        for k in 1..=n {
+            let p = if k == n { *goal } else { path.pose_at(from, k as f64 * ds) };
+            if world.step_hit(&prev, &p, ds).is_some() {
+                ok = false;
+                break;
+            }
+            out.push((p, ds));
+            prev = p;
+        }
+        if ok {
+            return Some(out);
+        }
+    }
+    None
+}
+
+fn assemble(nodes: &[Node], last: usize, shot: Vec<(Pose, f64)>, sub: usize, ds: f64) -> Path {
+    let mut chain = vec![last];
+    let mut cur = last;
+    while let Some(p) = nodes[cur].parent {
+        chain.push(p);
+        cur = p;
+    }
+    chain.reverse();
+    let mut samples = vec![PathSample {
+        pose: nodes[chain[0]].pose,
+        s_m: 0.0,
+    }];
+    for w in chain.windows(2) {
+        let (a, b) = (&nodes[w[0]], &nodes[w[1]]);
+        // Re-create the primitive's sub-steps exactly as they were checked.
+        let mut p = a.pose;
+        for _ in 0..sub {
+            p = advance_arc(&p, b.kappa, ds);
+            let s = samples.last().map_or(0.0, |x| x.s_m) + ds;
+            samples.push(PathSample { pose: p, s_m: s });
+        }
+    }
+    for (p, ds) in shot {
+        let s = samples.last().map_or(0.0, |x| x.s_m) + ds;
+        samples.push(PathSample { pose: p, s_m: s });
+    }
+    Path {
+        samples,
+        planner: PlannerKind::HybridAStar,
+    }
+}

@@ -1,0 +1,110 @@
+//! The configuration space of ch 7.1.1: the vehicle shrunk to a line of length R while
+//! every obstacle (and the tank wall) is grown by half the vehicle width. The growth is
+//! the exact Minkowski sum with a disk, held as parry2d round convex shapes; the
+//! polygonal edges that the penalty of eq 7.3-7.4 needs come from an outer polygonal
+//! approximation with a stated error bound.
+
+mod collision;
+mod dilation;
+
+pub use collision::{Hit, SweptStep};
+pub use dilation::{dilate_convex, ExpandedObstacle, ExpandedPart};
+
+use crate::error::PlanError;
+use crate::geometry::Vec2;
+use crate::map::{Pose, Problem, Workspace};
+
+/// The expanded workspace the planners search in.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// The validated problem (original obstacles included).
+    pub problem: Problem,
+    /// Obstacles grown by half the vehicle width, in the map's order.
+    pub obstacles: Vec<ExpandedObstacle>,
+    /// The region the vehicle line must stay in: the workspace shrunk by half the width.
+    pub free_box: Workspace,
+    /// Largest distance between a polygonal edge and the exact rounded boundary (m).
+    pub edge_error_m: f64,
+}
+
+impl World {
+    /// Builds the expanded world and checks that the start and goal placements are free.
+    pub fn new(problem: Problem, edge_error_m: f64) -> Result<Self, PlanError> {
+        let r = problem.vehicle.half_width_m();
+        let obstacles = problem
+            .obstacles
+            .iter()
+            .map(|o| ExpandedObstacle::new(o, r, edge_error_m))
+            .collect::<Result<Vec<_>, _>>()?;
+        let ws = problem.workspace;
+        let free_box = Workspace {
+            min: ws.min + Vec2::splat(r),
+            max: ws.max - Vec2::splat(r),
+        };
+        if free_box.max.x <= free_box.min.x || free_box.max.y <= free_box.min.y {
+            return Err(PlanError::config(
+                "workspace",
+                format!("narrower than the vehicle width {} m", problem.vehicle.width_m),
+                "enlarge the workspace",
+            ));
+        }
+        let world = Self {
+            problem,
+            obstacles,
+            free_box,
+            edge_error_m,
+        };
+        world.check_placement("start", &world.problem.start)?;
+        world.check_placement("goal", &world.problem.goal)?;
+        Ok(world)
+    }
+
+    fn check_placement(&self, which: &'static str, pose: &Pose) -> Result<(), PlanError> {
+        let v = self.problem.vehicle;
+        let err = |problem: String, fix: String| PlanError::Pose {
+            which,
+            x_m: pose.x_m,
+            y_m: pose.y_m,
+            heading_deg: pose.heading_rad.to_degrees(),
+            problem,
+            fix,
+        };
+        match self.pose_hit(pose) {
+            None => Ok(()),
+            Some(Hit::Wall) => {
+                let t = pose.tail(v.length_m);
+                Err(err(
+                    format!(
+                        "the vehicle (centre of mass to tail at ({:.4}, {:.4}) m, half width {} m) reaches outside the workspace",
+                        t.x, t.y, v.half_width_m()
+                    ),
+                    format!(
+                        "move the {which} at least {} m inside the walls, counting the {} m body behind the centre of mass",
+                        v.half_width_m(),
+                        v.length_m
+                    ),
+                ))
+            }
+            Some(Hit::Obstacle(i)) => {
+                let o = &self.obstacles[i];
+                let inside_original = self.problem.obstacles[i]
+                    .vertices
+                    .len()
+                    .ge(&3)
+                    && o.original_contains(pose.com());
+                Err(err(
+                    format!(
+                        "the vehicle {} obstacle {} (grown by the half width {} m)",
+                        if inside_original { "starts inside" } else { "overlaps" },
+                        o.label,
+                        v.half_width_m()
+                    ),
+                    format!(
+                        "move the {which} or obstacle {} so that the {} m x {} m vehicle clears it",
+                        o.label, v.length_m, v.width_m
+                    ),
+                ))
+            }
+        }
+    }
+}
