@@ -8,6 +8,7 @@
 //! | [`Bound::Free`] | `x = p` | offsets, signed gains |
 //! | [`Bound::Positive`] | `x = exp(p)` | resistances, capacitances, time constants: a step in `p` is a relative step in `x`, so constants spanning decades are fitted evenly and never cross zero |
 //! | [`Bound::Interval`] | `x = lo + (hi - lo) / (1 + exp(-p))` | quantities with hard physical limits |
+//! | [`Bound::LogInterval`] | `x = exp(ln lo + (ln hi - ln lo) / (1 + exp(-p)))` | positive constants that must stay within some decades (time constants inside a simulation that cannot run with 1e-300 s) |
 //!
 //! Standard errors are reported for `x` (by the chain rule at the solution), not for `p`.
 
@@ -22,6 +23,8 @@ pub enum Bound {
     Positive,
     /// Strictly between `lower` and `upper` (logistic reparameterization).
     Interval { lower: f64, upper: f64 },
+    /// Strictly between `0 < lower < upper`, logistic in `ln x` (even in decades).
+    LogInterval { lower: f64, upper: f64 },
 }
 
 /// One fitted parameter: its name (used in reports and error messages), starting value,
@@ -72,6 +75,16 @@ impl Param {
         }
     }
 
+    /// A positive parameter strictly inside `(lower, upper)`, fitted evenly in decades.
+    pub fn log_interval(name: impl Into<String>, initial: f64, lower: f64, upper: f64) -> Self {
+        Self {
+            name: name.into(),
+            initial,
+            bound: Bound::LogInterval { lower, upper },
+            scale: 1.0,
+        }
+    }
+
     /// Sets the typical magnitude of a free parameter (see [`Param::scale`]).
     pub fn with_scale(mut self, scale: f64) -> Self {
         self.scale = scale;
@@ -113,6 +126,20 @@ impl Param {
                     bad(&format!("must lie strictly inside ({lower}, {upper})"))
                 }
             }
+            Bound::LogInterval { lower, upper } => {
+                if lower.is_nan() || lower <= 0.0 || upper <= lower || !upper.is_finite() {
+                    return Err(FitError::InvalidSetup(format!(
+                        "parameter `{}` needs 0 < lower < upper, got [{lower}, {upper}]",
+                        self.name
+                    )));
+                }
+                if x > lower && x < upper {
+                    let u = (x / lower).ln() / (upper / lower).ln();
+                    Ok((u / (1.0 - u)).ln())
+                } else {
+                    bad(&format!("must lie strictly inside ({lower}, {upper})"))
+                }
+            }
         }
     }
 
@@ -123,6 +150,9 @@ impl Param {
             Bound::Free => p,
             Bound::Positive => p.exp(),
             Bound::Interval { lower, upper } => lower + (upper - lower) / (1.0 + (-p).exp()),
+            Bound::LogInterval { lower, upper } => {
+                (lower.ln() + (upper / lower).ln() / (1.0 + (-p).exp())).exp()
+            }
         }
     }
 
@@ -136,6 +166,19 @@ impl Param {
                 let s = 1.0 / (1.0 + (-p).exp());
                 (upper - lower) * s * (1.0 - s)
             }
+            Bound::LogInterval { lower, upper } => {
+                let s = 1.0 / (1.0 + (-p).exp());
+                self.to_external(p) * (upper / lower).ln() * s * (1.0 - s)
+            }
+        }
+    }
+
+    /// Whether the internal coordinate `p` sits at a bound of an interval (the logistic
+    /// is saturated, so the data no longer move the parameter).
+    pub fn at_bound(&self, p: f64) -> bool {
+        match self.bound {
+            Bound::Interval { .. } | Bound::LogInterval { .. } => p.abs() > 16.0,
+            _ => false,
         }
     }
 
@@ -159,6 +202,7 @@ mod tests {
             Param::free("a", -3.5),
             Param::positive("b", 2.5e-4),
             Param::interval("c", 0.3, -1.0, 2.0),
+            Param::log_interval("d", 2.0e-3, 1e-6, 10.0),
         ];
         for p in &params {
             let q = p.to_internal(p.initial).unwrap();

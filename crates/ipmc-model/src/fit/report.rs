@@ -50,6 +50,9 @@ pub struct FitReport {
     pub evaluations: usize,
     /// Why the minimization stopped.
     pub termination: Termination,
+    /// Names of interval-bounded parameters that ended at a bound. They are held there
+    /// for the statistics: their standard errors are NaN and their covariance rows NaN.
+    pub at_bound: Vec<String>,
     /// Human-readable cautions (ill-conditioning, iteration limit, strong correlations).
     pub warnings: Vec<String>,
 }
@@ -149,13 +152,49 @@ pub(crate) fn analyze(params: &[Param], min: Minimum) -> Result<FitReport, FitEr
             jx[(i, j)] /= d;
         }
     }
-    let (cov_unit, condition) = inverse_normal_matrix(&jx, &names, UnidentifiableHint::Nonlinear)?;
+    // Parameters pinned at a bound are held there (an active constraint): the
+    // covariance is that of the others.
+    let free: Vec<usize> = (0..n).filter(|&j| !params[j].at_bound(min.p[j])).collect();
+    let at_bound: Vec<String> = (0..n)
+        .filter(|&j| params[j].at_bound(min.p[j]))
+        .map(|j| names[j].clone())
+        .collect();
     let ssr = 2.0 * min.cost;
     let s2 = ssr / (m - n) as f64;
-    let covariance = cov_unit * s2;
-    let std_errors: Vec<f64> = (0..n).map(|i| covariance[(i, i)].max(0.0).sqrt()).collect();
+    let mut covariance = DMat::from_element(n, n, f64::NAN);
+    let condition = if free.is_empty() {
+        f64::NAN
+    } else {
+        let jf = DMat::from_fn(m, free.len(), |i, k| jx[(i, free[k])]);
+        let free_names: Vec<String> = free.iter().map(|&j| names[j].clone()).collect();
+        let (cov_unit, condition) =
+            inverse_normal_matrix(&jf, &free_names, UnidentifiableHint::Nonlinear)?;
+        for (a, &i) in free.iter().enumerate() {
+            for (b, &j) in free.iter().enumerate() {
+                covariance[(i, j)] = cov_unit[(a, b)] * s2;
+            }
+        }
+        condition
+    };
+    let std_errors: Vec<f64> = (0..n)
+        .map(|i| {
+            let v = covariance[(i, i)];
+            if v.is_nan() {
+                f64::NAN
+            } else {
+                v.max(0.0).sqrt()
+            }
+        })
+        .collect();
 
     let mut warnings = Vec::new();
+    for name in &at_bound {
+        let j = names.iter().position(|x| x == name).unwrap_or(0);
+        warnings.push(format!(
+            "`{name}` ended at a bound of its range ({:.4e}): the data push it further, so it has no standard error; widen the bound or question the model",
+            values[j]
+        ));
+    }
     if condition > WARN_CONDITION {
         warnings.push(format!(
             "the parameters are nearly interdependent (condition number {condition:.1e}); their standard errors are large and strongly correlated"
@@ -184,6 +223,7 @@ pub(crate) fn analyze(params: &[Param], min: Minimum) -> Result<FitReport, FitEr
         iterations: min.iterations,
         evaluations: min.evaluations,
         termination: min.termination,
+        at_bound,
         warnings,
     })
 }

@@ -237,3 +237,29 @@ fn grid_starts_form_the_cartesian_product() {
     let s = grid_starts(&params, &[vec![0.5, 2.0], vec![]]);
     assert_eq!(s, vec![vec![1.0, 1.0], vec![4.0, 1.0]]);
 }
+
+#[test]
+fn a_parameter_at_its_bound_is_held_and_reported() {
+    // y = 5 t fitted with a slope limited to (0.1, 2): the slope ends at 2, the offset
+    // still gets a standard error.
+    let t: Vec<f64> = (0..30).map(|k| k as f64 * 0.1).collect();
+    let params = [
+        Param::log_interval("slope", 1.0, 0.1, 2.0),
+        Param::free("offset", 0.0),
+    ];
+    let fit = levenberg_marquardt(&params, t.len(), &LmOptions::default(), |x, r| {
+        for k in 0..t.len() {
+            r[k] = 5.0 * t[k] + 0.3 * (k as f64).sin() - (x[0] * t[k] + x[1]);
+        }
+        Ok::<(), Infallible>(())
+    })
+    .unwrap();
+    assert_eq!(fit.at_bound, ["slope"]);
+    assert!((fit.values[0] - 2.0).abs() < 1e-6, "{}", fit.values[0]);
+    assert!(fit.std_errors[0].is_nan());
+    assert!(fit.std_errors[1].is_finite() && fit.std_errors[1] > 0.0);
+    assert!(fit
+        .warnings
+        .iter()
+        .any(|w| w.contains("`slope` ended at a bound")));
+}
