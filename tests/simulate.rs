@@ -10,3 +10,138 @@ fn help_lists_every_verb() {
         assert_contains(&text, verb);
     }
 }
+
+#[test]
+fn simulate_help_has_examples() {
+    let out = run(ipmc().args(["simulate", "--help"]), true);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_contains(&text, "Examples:");
+    assert_contains(&text, "--set");
+}
+
+/// Reads a CSV written by ipmc: `#` comment lines, a header, numeric rows.
+fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).expect("read csv");
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.trim().parse::<f64>().expect("number")).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn default_scenario_writes_csv_with_units_and_a_summary() {
+    let dir = temp_dir("sim-default");
+    let csv = dir.join("run.csv");
+    let out = run(
+        ipmc()
+            .args(["simulate", "--duration", "10", "--out"])
+            .arg(&csv),
+        true,
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_contains(&stdout, "tethered vehicle, 4 V");
+    assert_contains(&stdout, "real time");
+    assert_contains(&stdout, "mean");
+    let (header, rows) = read_csv(&csv);
+    assert_eq_lines(
+        "t_s\nx_m\ny_m\nheading_rad\nspeed_mps\nvoltage_v\ntip_x_m\ntip_y_m\ncurrent_a\nmoment_nm\nyaw_rate_rad_s\ntip_body_x_m\ntip_body_y_m",
+        &header.join("\n"),
+    );
+    // 50 Hz for 10 s, both ends included.
+    assert_eq!(rows.len(), 501);
+    assert!((rows[1][0] - 0.02).abs() < 1e-12);
+    // The vehicle swims forward (+x) and the drive is the 4 V sine.
+    let last = rows.last().unwrap();
+    assert!(last[1] > 0.01, "x after 10 s: {}", last[1]);
+    let vmax = rows.iter().map(|r| r[5]).fold(f64::MIN, f64::max);
+    assert!((vmax - 4.0).abs() < 0.01, "peak voltage {vmax}");
+}
+
+#[test]
+fn cantilever_scenario_writes_node_positions() {
+    let dir = temp_dir("sim-cantilever");
+    let csv = dir.join("tip.csv");
+    let svg = dir.join("tip.svg");
+    run(
+        ipmc()
+            .arg("simulate")
+            .arg(repo_root().join("scenarios/cantilever-4v.yaml"))
+            .args(["--duration", "5", "--out"])
+            .arg(&csv)
+            .arg("--svg")
+            .arg(&svg),
+        true,
+    );
+    let (header, rows) = read_csv(&csv);
+    assert_eq!(header[..6].join(","), "t_s,voltage_v,current_a,moment_nm,tip_x_m,tip_y_m");
+    // Four elements: five nodes, root first at the origin.
+    assert_eq!(header.len(), 6 + 10);
+    let last = rows.last().unwrap();
+    assert_eq!(last[6], 0.0);
+    assert_eq!(last[7], 0.0);
+    // Bends toward +y (the anode side) under +4 V, and the tip shortens in x.
+    assert!(last[5] > 0.0 && last[4] < 0.045);
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.starts_with("<svg") || svg_text.starts_with("<?xml"));
+}
+
+#[test]
+fn every_shipped_scenario_loads_and_runs_briefly() {
+    let dir = repo_root().join("scenarios");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().map(|e| e == "yaml").unwrap_or(false) {
+            run(
+                ipmc().arg("simulate").arg(&path).args(["--duration", "0.5", "--quiet"]),
+                true,
+            );
+            count += 1;
+        }
+    }
+    assert!(count >= 6, "only {count} scenarios found");
+}
+
+#[test]
+fn unknown_key_is_rejected_with_file_line_and_field() {
+    let dir = temp_dir("sim-badkey");
+    let path = dir.join("bad.yaml");
+    std::fs::write(&path, "preset: tethered\nmodel:\n  fin:\n    lenght_m: 0.05\n").unwrap();
+    let out = run(ipmc().arg("simulate").arg(&path), false);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_contains(&err, "bad.yaml:4");
+    assert_contains(&err, "model.fin");
+    assert_contains(&err, "length_m");
+}
+
+#[test]
+fn physical_validation_names_the_field_and_its_line() {
+    let dir = temp_dir("sim-badvalue");
+    let path = dir.join("neg.yaml");
+    std::fs::write(&path, "model:\n  elements: 2\n  fin:\n    length_m: -0.04\n").unwrap();
+    let out = run(ipmc().arg("simulate").arg(&path), false);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_contains(&err, "model.fin.length_m");
+    assert_contains(&err, "neg.yaml:4");
+    assert_contains(&err, "positive");
+}
+
+#[test]
+fn bad_overrides_and_missing_files_fail_cleanly() {
+    let out = run(ipmc().args(["simulate", "--set", "model.elements=0"]), false);
+    assert_contains(&String::from_utf8_lossy(&out.stderr), "model.elements");
+    let out = run(ipmc().args(["simulate", "--set", "model.elements"]), false);
+    assert_contains(&String::from_utf8_lossy(&out.stderr), "key.path=value");
+    let out = run(ipmc().args(["simulate", "does-not-exist.yaml"]), false);
+    assert_contains(&String::from_utf8_lossy(&out.stderr), "does-not-exist.yaml");
+    let out = run(ipmc().args(["simulate", "--duration", "-3"]), false);
+    assert_contains(&String::from_utf8_lossy(&out.stderr), "--duration");
+}

@@ -46,6 +46,8 @@ enum Command {
     Emulate(commands::emulate::Args),
     /// Diagnose the gap between a simulation and measured data.
     Diagnose(commands::diagnose::Args),
+    /// Benchmark the simulator: real-time factor for n = 2, 3, 4 elements.
+    Bench(commands::bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Drive(a) => commands::drive::run(a),
         Command::Emulate(a) => commands::emulate::run(a),
         Command::Diagnose(a) => commands::diagnose::run(a),
+        Command::Bench(a) => commands::bench::run(a),
     };
     match result {
         Ok(code) => code,

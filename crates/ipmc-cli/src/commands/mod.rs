@@ -1,5 +1,6 @@
 //! One module per `ipmc` verb.
 
+pub mod bench;
 pub mod diagnose;
 pub mod drive;
 pub mod emulate;

@@ -11,8 +11,18 @@
 //! the projected `C_t` slightly negative between about 0.35 and 0.85 rad, so `C_t` is held
 //! at zero or above. Beyond the fits' range (`theta > 0.9 rad`) both coefficients are held
 //! at their value at the end of the range: a plate past stall.
+//!
+//! Both holds are made smooth (a softplus of width [`SMOOTH_ANGLE_RAD`] for the angle and
+//! [`SMOOTH_COEFF`] for `C_t`), because a kink in a force repeated at every stroke of the
+//! fin forces an error-controlled integrator into tiny steps; the smoothing changes the
+//! coefficients by less than 1 % of their range.
 
 use crate::params::{poly_eval, HydroParams};
+
+/// Width of the smooth hold of the angle of attack at the fits' end, rad.
+pub const SMOOTH_ANGLE_RAD: f64 = 0.02;
+/// Width of the smooth floor of `C_t` at zero.
+pub const SMOOTH_COEFF: f64 = 0.005;
 
 /// Tangential and normal coefficients at one angle of attack.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,33 +33,38 @@ pub struct ResistiveCoefficients {
     pub normal: f64,
 }
 
-/// The coefficient curves of a fin, tabulated once for fast evaluation.
-#[derive(Debug, Clone)]
-pub struct FinCoefficients {
-    table: Vec<ResistiveCoefficients>,
-    step_rad: f64,
-    angle_max_rad: f64,
+/// `w ln(1 + e^{x/w})`, a smooth `max(x, 0)`, evaluated without overflow.
+#[inline]
+fn softplus(x: f64, w: f64) -> f64 {
+    let z = x / w;
+    if z > 30.0 {
+        x
+    } else if z < -30.0 {
+        w * z.exp()
+    } else {
+        w * z.exp().ln_1p()
+    }
 }
 
-/// Samples of the tabulated curves over [0, angle_max].
-const TABLE_SIZE: usize = 512;
+/// The coefficient curves of a fin.
+#[derive(Debug, Clone)]
+pub struct FinCoefficients {
+    cd: Vec<f64>,
+    cl: Vec<f64>,
+    angle_max_rad: f64,
+}
 
 impl FinCoefficients {
     /// Builds the curves from `params`.
     pub fn new(params: &HydroParams) -> Self {
-        let amax = params.angle_max_rad.min(std::f64::consts::FRAC_PI_2);
-        let step = amax / (TABLE_SIZE - 1) as f64;
-        let table = (0..TABLE_SIZE)
-            .map(|k| Self::exact(params, k as f64 * step))
-            .collect();
         Self {
-            table,
-            step_rad: step,
-            angle_max_rad: amax,
+            cd: params.cd_poly.clone(),
+            cl: params.cl_poly.clone(),
+            angle_max_rad: params.angle_max_rad.min(std::f64::consts::FRAC_PI_2),
         }
     }
 
-    /// Eq 4.17-4.19 (resolved) evaluated directly at `theta_rad` (clamped to the fit range).
+    /// Eq 4.17-4.19 (resolved) with sharp holds, for reference and tests.
     pub fn exact(params: &HydroParams, theta_rad: f64) -> ResistiveCoefficients {
         let amax = params.angle_max_rad.min(std::f64::consts::FRAC_PI_2);
         let th = theta_rad.clamp(0.0, amax);
@@ -62,21 +77,16 @@ impl FinCoefficients {
         }
     }
 
-    /// The coefficients at angle of attack `theta_rad` in [0, pi/2], interpolated linearly
-    /// in the table (relative error below 1e-5 of the exact polynomials).
+    /// The coefficients at angle of attack `theta_rad` in [0, pi/2], with smooth holds.
     #[inline]
     pub fn at(&self, theta_rad: f64) -> ResistiveCoefficients {
-        if theta_rad >= self.angle_max_rad {
-            return self.table[TABLE_SIZE - 1];
-        }
-        let x = (theta_rad.max(0.0)) / self.step_rad;
-        let k = (x as usize).min(TABLE_SIZE - 2);
-        let f = x - k as f64;
-        let a = self.table[k];
-        let b = self.table[k + 1];
+        let th = self.angle_max_rad - softplus(self.angle_max_rad - theta_rad, SMOOTH_ANGLE_RAD);
+        let cd = poly_eval(&self.cd, th);
+        let cl = poly_eval(&self.cl, th);
+        let (s, c) = th.sin_cos();
         ResistiveCoefficients {
-            tangential: a.tangential + f * (b.tangential - a.tangential),
-            normal: a.normal + f * (b.normal - a.normal),
+            tangential: softplus(cd * c - cl * s, SMOOTH_COEFF),
+            normal: cd * s + cl * c,
         }
     }
 }
@@ -107,15 +117,21 @@ mod tests {
     }
 
     #[test]
-    fn table_matches_exact_polynomials() {
+    fn smooth_curves_stay_within_one_percent_of_the_sharp_ones() {
         let p = HydroParams::default();
         let t = FinCoefficients::new(&p);
+        let range = 1.7;
         for k in 0..=157 {
             let th = k as f64 * 0.01;
             let a = t.at(th);
             let e = FinCoefficients::exact(&p, th);
-            assert!((a.normal - e.normal).abs() < 2e-5, "{th}");
-            assert!((a.tangential - e.tangential).abs() < 2e-5, "{th}");
+            assert!(
+                (a.normal - e.normal).abs() < 0.01 * range,
+                "{th}: {} vs {}",
+                a.normal,
+                e.normal
+            );
+            assert!((a.tangential - e.tangential).abs() < 0.01 * range, "{th}");
         }
     }
 }
