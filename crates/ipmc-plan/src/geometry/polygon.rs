@@ -93,9 +93,6 @@ pub fn polygon_defect(vertices: &[Vec2]) -> Option<PolygonDefect> {
             }
         }
     }
-    if signed_area(vertices).abs() <= 1e-12 * extent * extent {
-        return Some(PolygonDefect::ZeroArea);
-    }
     for i in 0..n {
         let (a, b) = (vertices[i], vertices[(i + 1) % n]);
         for j in i + 1..n {
@@ -108,6 +105,9 @@ pub fn polygon_defect(vertices: &[Vec2]) -> Option<PolygonDefect> {
                 return Some(PolygonDefect::SelfIntersecting(i, j));
             }
         }
+    }
+    if signed_area(vertices).abs() <= 1e-12 * extent * extent {
+        return Some(PolygonDefect::ZeroArea);
     }
     // Adjacent edges folding back onto each other (a spike) also make the outline
     // non-simple: the two edges overlap along a line.

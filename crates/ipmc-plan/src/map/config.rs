@@ -96,6 +96,11 @@ pub struct VehicleConfig {
     /// 4.5 mm/s mean speed, rounded up).
     #[serde(default = "default_min_turn_radius_m")]
     pub min_turn_radius_m: f64,
+    /// Extra clearance kept from every obstacle and wall (m), added to the half width when
+    /// the obstacles are grown; use the expected tracking error of the controller. Default
+    /// 0 (the seed grows by the half width only).
+    #[serde(default)]
+    pub safety_margin_m: f64,
 }
 
 /// Steady fin envelope: the vehicle rectangle is `head_length_m + fin_length_m` long and

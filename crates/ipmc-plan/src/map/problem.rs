@@ -55,12 +55,19 @@ pub struct Vehicle {
     pub width_m: f64,
     /// Smallest turning radius of the centre of mass (m).
     pub min_turn_radius_m: f64,
+    /// Extra clearance kept from obstacles and walls (m).
+    pub safety_margin_m: f64,
 }
 
 impl Vehicle {
-    /// Half the rectangle width: the obstacle dilation radius (m).
+    /// Half the rectangle width (m).
     pub fn half_width_m(&self) -> f64 {
         0.5 * self.width_m
+    }
+
+    /// The obstacle dilation radius: half the width plus the safety margin (m).
+    pub fn dilation_radius_m(&self) -> f64 {
+        0.5 * self.width_m + self.safety_margin_m
     }
 
     /// Largest curvature of the centre-of-mass path (1/m).
@@ -204,10 +211,19 @@ fn vehicle(v: &VehicleConfig) -> Result<Vehicle, PlanError> {
         v.min_turn_radius_m,
         "give the smallest turning radius of the centre of mass, e.g. 0.050",
     )?;
+    let margin = v.safety_margin_m;
+    if !margin.is_finite() || margin < 0.0 {
+        return Err(PlanError::config(
+            "vehicle.safety_margin_m",
+            format!("must be a finite number >= 0, got {margin}"),
+            "use 0 for none, or the expected tracking error in metres",
+        ));
+    }
     Ok(Vehicle {
         length_m: length,
         width_m: width,
         min_turn_radius_m: r_min,
+        safety_margin_m: margin,
     })
 }
 

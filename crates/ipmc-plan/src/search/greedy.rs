@@ -124,6 +124,7 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
         goal_heading_rad: prob.goal.heading_rad,
         norm_length_m: l_straight.max(r),
         length_m: r,
+        near_distance_m: cfg.near_goal_distance_m,
     };
     let weights = Weights {
         w1: cfg.w1,

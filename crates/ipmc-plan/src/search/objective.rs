@@ -49,6 +49,8 @@ pub struct Target {
     pub norm_length_m: f64,
     /// Vehicle length R (m).
     pub length_m: f64,
+    /// Nearness distance Delta L (m) where eq 7.6 takes over.
+    pub near_distance_m: f64,
 }
 
 /// One candidate of the search: the pose after turning by Delta theta_k and advancing.
@@ -98,8 +100,9 @@ pub fn near_objective(
     // The printed bracket (theta' - theta_G)/theta_G + (theta' - theta_v)/theta_G, with the
     // denominator replaced by pi and its magnitude taken: zero when the heading is midway
     // between the goal heading and the bearing to the goal.
+    let fade = (d / t.near_distance_m).clamp(0.0, 1.0);
     let orientation = (wrap_angle(c.heading_rad - t.goal_heading_rad)
-        + wrap_angle(c.heading_rad - bearing))
+        + fade * wrap_angle(c.heading_rad - bearing))
     .abs()
         / PI;
     w.w1 * (c.com - t.goal).length_squared() / lg2
@@ -122,6 +125,7 @@ mod tests {
             goal_heading_rad: th,
             norm_length_m: (g - Vec2::new(0.110, 0.040)).length(),
             length_m: 0.110,
+            near_distance_m: 0.075,
         }
     }
 

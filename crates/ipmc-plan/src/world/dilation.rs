@@ -196,8 +196,9 @@ mod tests {
             let proj = exact.project_point(&Iso::IDENTITY, p, true).point;
             assert!(poly.distance_to_point(&Iso::IDENTITY, proj, true) < 1e-12);
         }
-        // A 90-degree corner with r = 7 mm, eps = 50 um needs 6 tangent segments.
-        assert_eq!(approx.len(), 4 * (2 + 6));
+        // A 90-degree corner with r = 7 mm, eps = 50 um: one segment may span at most
+        // 2 acos(1 / (1 + eps / r)) = 0.238 rad, so 7 tangent segments per corner.
+        assert_eq!(approx.len(), 4 * (2 + 7));
     }
 
     #[test]

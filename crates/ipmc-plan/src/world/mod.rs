@@ -30,7 +30,7 @@ pub struct World {
 impl World {
     /// Builds the expanded world and checks that the start and goal placements are free.
     pub fn new(problem: Problem, edge_error_m: f64) -> Result<Self, PlanError> {
-        let r = problem.vehicle.half_width_m();
+        let r = problem.vehicle.dilation_radius_m();
         let obstacles = problem
             .obstacles
             .iter()
@@ -75,12 +75,12 @@ impl World {
                 let t = pose.tail(v.length_m);
                 Err(err(
                     format!(
-                        "the vehicle (centre of mass to tail at ({:.4}, {:.4}) m, half width {} m) reaches outside the workspace",
-                        t.x, t.y, v.half_width_m()
+                        "the vehicle (centre of mass to tail at ({:.4}, {:.4}) m, half width plus margin {} m) reaches outside the workspace",
+                        t.x, t.y, v.dilation_radius_m()
                     ),
                     format!(
                         "move the {which} at least {} m inside the walls, counting the {} m body behind the centre of mass",
-                        v.half_width_m(),
+                        v.dilation_radius_m(),
                         v.length_m
                     ),
                 ))
@@ -94,10 +94,10 @@ impl World {
                     && o.original_contains(pose.com());
                 Err(err(
                     format!(
-                        "the vehicle {} obstacle {} (grown by the half width {} m)",
-                        if inside_original { "starts inside" } else { "overlaps" },
+                        "the vehicle {} obstacle {} (grown by the half width plus margin, {} m)",
+                        if inside_original { "lies inside" } else { "overlaps" },
                         o.label,
-                        v.half_width_m()
+                        v.dilation_radius_m()
                     ),
                     format!(
                         "move the {which} or obstacle {} so that the {} m x {} m vehicle clears it",
