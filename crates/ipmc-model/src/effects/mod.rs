@@ -5,14 +5,59 @@
 //! `M(q) q'' + h(q, q') + K q + D q' = B_e u + Q_fin + F_de`; an [`Effect`] may add to each
 //! of the force terms, to the mass matrix through a normal added mass per unit length of
 //! fin, transform the element voltages before the electrical model (eq 2.11), or adjust the
-//! configuration before the model is built (parameter mismatches). Each catalog effect is
-//! one file in this folder, registered by name in `catalog.rs` (a later part of ipmc).
+//! configuration before the model is built (parameter mismatches), or wrap the drive's
+//! voltage source (the firmware's PWM staircase, which needs integrator breakpoints that
+//! only a source can declare). Each catalog effect is one file in this folder, named after
+//! its physics; [`EffectConfig`] is the `effects:` list entry of a scenario (`kind:
+//! yaw_damping`, ...) and [`EffectKind`] the catalog the diagnosis searches
+//! (docs/diagnose.md lists every effect with its equation and parameters).
+//!
+//! Every effect is off unless a scenario lists it; its fields' defaults are typical
+//! magnitudes for the seed's vehicle, so `- kind: yaw_damping` alone adds a plausible term.
 
 use std::fmt::Debug;
+use std::sync::Arc;
 
 use crate::beam::PointKinematics;
 use crate::dynamics::ModelConfig;
+use crate::input::VoltageSource;
 use crate::math::Vec2;
+
+mod added_mass;
+mod catalog;
+mod config;
+mod current_limit;
+mod drive_chain;
+mod fin_drag_scale;
+mod fin_stiffness_scale;
+mod head_drag_scale;
+mod moment_gain;
+mod pwm_drive;
+mod reactive_thrust;
+mod relaxation_time;
+mod supply_sag;
+mod surface_resistance;
+mod tether_drag;
+mod wall_effect;
+mod yaw_damping;
+
+pub use added_mass::AddedMass;
+pub use catalog::{EffectKind, FitParameter, ParameterScale};
+pub use config::{build_effects, wrap_source, BuildContext, EffectConfig};
+pub use current_limit::CurrentLimit;
+pub use drive_chain::TerminalLoad;
+pub use fin_drag_scale::FinDragScale;
+pub use fin_stiffness_scale::FinStiffnessScale;
+pub use head_drag_scale::HeadDragScale;
+pub use moment_gain::MomentGain;
+pub use pwm_drive::{PwmDrive, PwmSource};
+pub use reactive_thrust::ReactiveThrust;
+pub use relaxation_time::RelaxationTime;
+pub use supply_sag::SupplySag;
+pub use surface_resistance::SurfaceResistance;
+pub use tether_drag::TetherDrag;
+pub use wall_effect::WallEffect;
+pub use yaw_damping::YawDamping;
 
 /// What an effect sees when it transforms the element voltages.
 #[derive(Debug, Clone, Copy)]
@@ -70,5 +115,14 @@ pub trait Effect: Debug + Send + Sync {
     /// Whether [`Effect::fin_point`] does anything (lets the model skip the calls).
     fn uses_fin_points(&self) -> bool {
         false
+    }
+
+    /// Wraps the drive's voltage source before the simulator reads it (a drive-chain
+    /// effect that holds or quantizes the commanded voltage, and must declare its
+    /// discontinuities as integrator breakpoints). The default returns `source` unchanged.
+    /// The simulator does not call this hook itself: build the source with
+    /// [`wrap_source`] before `Simulator::new` and before every `Simulator::set_input`.
+    fn wrap_source(&self, source: Arc<dyn VoltageSource>) -> Arc<dyn VoltageSource> {
+        source
     }
 }
