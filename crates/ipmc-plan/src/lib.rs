@@ -30,14 +30,15 @@ mod world;
 pub use error::PlanError;
 pub use geometry::{convex_decomposition, triangulate, unit, wrap_angle, Aabb, Vec2};
 pub use map::{
-    Fallback, FinEnvelope, LatticeConfig, MapConfig, Obstacle, ObstacleConfig, PlannerConfig,
-    Pose, PoseConfig, Problem, TimingConfig, Vehicle, VehicleConfig, Workspace, WorkspaceConfig,
+    Fallback, FinEnvelope, LatticeConfig, MapConfig, Obstacle, ObstacleConfig, PlannerConfig, Pose,
+    PoseConfig, Problem, TimingConfig, Vehicle, VehicleConfig, Workspace, WorkspaceConfig,
 };
 pub use path::{Infeasibility, Path, PathSample, PlannerKind};
 pub use planner::{plan, plan_map, PlanReport};
 pub use search::{
-    dubins_length, dubins_paths, far_distance_terms, far_objective, greedy_search, hybrid_astar, near_objective,
-    Candidate, DubinsPath, GreedyOutcome, GreedyResult, Piece, SearchFailure, Target, Weights,
+    dubins_length, dubins_paths, far_distance_terms, far_objective, greedy_search, hybrid_astar,
+    near_objective, Candidate, DubinsPath, GreedyOutcome, GreedyResult, Piece, SearchFailure,
+    Target, Weights,
 };
 pub use timing::{discretize, speed_profile, Reference, SpeedProfile};
 pub use verify::verify_path;

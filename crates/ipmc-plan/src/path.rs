@@ -90,7 +90,10 @@ impl Path {
     pub fn max_curvature(&self) -> f64 {
         self.samples
             .windows(2)
-            .map(|w| wrap_angle(w[1].pose.heading_rad - w[0].pose.heading_rad).abs() / (w[1].s_m - w[0].s_m))
+            .map(|w| {
+                wrap_angle(w[1].pose.heading_rad - w[0].pose.heading_rad).abs()
+                    / (w[1].s_m - w[0].s_m)
+            })
             .fold(0.0, f64::max)
     }
 }

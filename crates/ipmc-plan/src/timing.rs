@@ -46,7 +46,12 @@ pub struct SpeedProfile {
 impl SpeedProfile {
     /// Speed (m/s) at time `t` (s).
     pub fn speed_at(&self, t: f64) -> f64 {
-        let (v0, vc, tr, tt) = (self.end_speed_mps, self.cruise_speed_mps, self.ramp_s, self.time_span_s);
+        let (v0, vc, tr, tt) = (
+            self.end_speed_mps,
+            self.cruise_speed_mps,
+            self.ramp_s,
+            self.time_span_s,
+        );
         if tr <= 0.0 {
             return vc;
         }
@@ -61,7 +66,12 @@ impl SpeedProfile {
 
     /// Distance (m) covered by time `t` (s).
     pub fn distance_at(&self, t: f64) -> f64 {
-        let (v0, vc, tr, tt) = (self.end_speed_mps, self.cruise_speed_mps, self.ramp_s, self.time_span_s);
+        let (v0, vc, tr, tt) = (
+            self.end_speed_mps,
+            self.cruise_speed_mps,
+            self.ramp_s,
+            self.time_span_s,
+        );
         let t = t.clamp(0.0, tt);
         if tr <= 0.0 {
             return vc * t;
@@ -137,7 +147,13 @@ pub fn discretize(path: &Path, timing: &TimingConfig) -> Result<Vec<Reference>, 
         });
     }
     let profile = speed_profile(length, timing)?;
-    let headings = unwrap_angles(&path.samples.iter().map(|s| s.pose.heading_rad).collect::<Vec<_>>());
+    let headings = unwrap_angles(
+        &path
+            .samples
+            .iter()
+            .map(|s| s.pose.heading_rad)
+            .collect::<Vec<_>>(),
+    );
     let n = (profile.time_span_s / timing.sample_period_s).ceil() as usize;
     let mut out = Vec::with_capacity(n + 1);
     let mut k = 0usize;

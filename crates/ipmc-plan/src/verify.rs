@@ -44,7 +44,11 @@ pub fn verify_path(world: &World, path: &Path) -> Result<(), PlanError> {
         if let Some(hit) = world.step_hit(&a.pose, &b.pose, b.s_m - a.s_m) {
             return Err(PlanError::Verification {
                 sample: k,
-                problem: format!("between samples {k} and {}: {}", k + 1, hit_text(world, hit)),
+                problem: format!(
+                    "between samples {k} and {}: {}",
+                    k + 1,
+                    hit_text(world, hit)
+                ),
             });
         }
     }
@@ -60,9 +64,7 @@ pub fn verify_path(world: &World, path: &Path) -> Result<(), PlanError> {
         },
         Infeasibility::TooSharp(k, kappa) => PlanError::Verification {
             sample: k,
-            problem: format!(
-                "curvature {kappa:.2} 1/m exceeds 1/R_min = {kmax:.2} 1/m"
-            ),
+            problem: format!("curvature {kappa:.2} 1/m exceeds 1/R_min = {kmax:.2} 1/m"),
         },
     })
 }

@@ -5,7 +5,7 @@
 
 use ipmc_plan::{
     plan, Fallback, MapConfig, ObstacleConfig, PlanError, PlannerConfig, PlannerKind, PoseConfig,
-    TimingConfig, VehicleConfig, World, WorkspaceConfig,
+    TimingConfig, VehicleConfig, WorkspaceConfig, World,
 };
 
 fn map(obstacles: Vec<Vec<[f64; 2]>>, r_min: f64, lookahead: Option<f64>) -> MapConfig {
@@ -58,7 +58,12 @@ fn greedy_search_swims_around_a_block() {
     // A wedge across the straight line (tip just below it), faces at 19 deg to it, with the
     // Table 7.1 steps and the default turning radius and look-ahead.
     let m = map(
-        vec![vec![[0.50, -0.02], [0.70, -0.09], [0.75, -0.02], [0.70, 0.05]]],
+        vec![vec![
+            [0.50, -0.02],
+            [0.70, -0.09],
+            [0.75, -0.02],
+            [0.70, 0.05],
+        ]],
         0.050,
         None,
     );
@@ -82,7 +87,12 @@ fn without_look_ahead_the_one_step_penalty_is_blind_to_turning_limits() {
     // pose, so with a bounded heading change the vehicle reaches the wedge before it can
     // turn, and the search reports the block instead of colliding.
     let m = map(
-        vec![vec![[0.50, -0.02], [0.70, -0.09], [0.75, -0.02], [0.70, 0.05]]],
+        vec![vec![
+            [0.50, -0.02],
+            [0.70, -0.09],
+            [0.75, -0.02],
+            [0.70, 0.05],
+        ]],
         0.050,
         Some(0.0),
     );

@@ -21,13 +21,32 @@ fn table_7_1_is_planned_by_the_greedy_search_within_tolerance() {
     // Table 7.1 values are what the file holds.
     let v = map.to_problem().unwrap().vehicle;
     assert_eq!((v.length_m, v.width_m), (0.110, 0.014));
-    assert_eq!((map.planner.w1, map.planner.w2, map.planner.w3), (100.0, 10.0, 1.0));
-    assert_eq!((map.planner.near_goal_distance_m, map.planner.step_m), (0.075, 0.005));
+    assert_eq!(
+        (map.planner.w1, map.planner.w2, map.planner.w3),
+        (100.0, 10.0, 1.0)
+    );
+    assert_eq!(
+        (map.planner.near_goal_distance_m, map.planner.step_m),
+        (0.075, 0.005)
+    );
     let (world, r) = plan_map(&map).unwrap();
-    assert_eq!(r.path.planner, PlannerKind::Greedy, "{:?}", r.fallback_reason);
+    assert_eq!(
+        r.path.planner,
+        PlannerKind::Greedy,
+        "{:?}",
+        r.fallback_reason
+    );
     // Stated tolerances: centre of mass within 0.010 m of the goal, heading within 5 deg.
-    assert!(r.final_position_error_m <= 0.010, "{}", r.final_position_error_m);
-    assert!(r.final_heading_error_rad.abs() <= 5f64.to_radians(), "{}", r.final_heading_error_rad.to_degrees());
+    assert!(
+        r.final_position_error_m <= 0.010,
+        "{}",
+        r.final_position_error_m
+    );
+    assert!(
+        r.final_heading_error_rad.abs() <= 5f64.to_radians(),
+        "{}",
+        r.final_heading_error_rad.to_degrees()
+    );
     // Independent re-verification, forward motion and the turning limit.
     verify_path(&world, &r.path).unwrap();
     assert!(r.max_curvature_per_m <= 1.0 / 0.050 * (1.0 + 1e-9));
@@ -75,8 +94,14 @@ fn assert_exact_goal(name: &str) -> ipmc_plan::PlanReport {
     let map = load(name);
     let (world, r) = plan_map(&map).unwrap_or_else(|e| panic!("{name}: {e}"));
     verify_path(&world, &r.path).unwrap();
-    assert!(r.final_position_error_m <= map.planner.goal_tolerance_m, "{name}");
-    assert!(r.final_heading_error_rad.abs() <= map.planner.goal_heading_tolerance_deg.to_radians(), "{name}");
+    assert!(
+        r.final_position_error_m <= map.planner.goal_tolerance_m,
+        "{name}"
+    );
+    assert!(
+        r.final_heading_error_rad.abs() <= map.planner.goal_heading_tolerance_deg.to_radians(),
+        "{name}"
+    );
     r
 }
 
@@ -85,9 +110,18 @@ fn narrow_gap_and_dead_end_fall_back_and_land_exactly() {
     for name in ["narrow-gap.yaml", "dead-end.yaml"] {
         let r = assert_exact_goal(name);
         assert_eq!(r.path.planner, PlannerKind::HybridAStar, "{name}");
-        assert!(r.fallback_reason.as_deref().unwrap_or("").contains("greedy"), "{name}");
+        assert!(
+            r.fallback_reason
+                .as_deref()
+                .unwrap_or("")
+                .contains("greedy"),
+            "{name}"
+        );
         // The Dubins shot lands on the goal pose itself.
-        assert!(r.final_position_error_m < 1e-9 && r.final_heading_error_rad.abs() < 1e-9, "{name}");
+        assert!(
+            r.final_position_error_m < 1e-9 && r.final_heading_error_rad.abs() < 1e-9,
+            "{name}"
+        );
     }
 }
 

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use ipmc_plan::{
     plan, verify_path, MapConfig, ObstacleConfig, PlanError, PlannerConfig, PoseConfig,
-    TimingConfig, VehicleConfig, World, WorkspaceConfig,
+    TimingConfig, VehicleConfig, WorkspaceConfig, World,
 };
 use proptest::prelude::*;
 
@@ -59,7 +59,7 @@ fn polygon() -> impl Strategy<Value = Vec<[f64; 2]>> {
         -0.35f64..0.35,
         0.015f64..0.06,
         3usize..7,
-        0.0f64..6.28,
+        0.0f64..std::f64::consts::TAU,
     )
         .prop_map(|(cx, cy, r, k, a0)| {
             (0..k)

@@ -34,9 +34,9 @@ pub fn triangulate(vertices: &[Vec2]) -> Vec<[u32; 3]> {
                 clipped = true;
                 break;
             }
-            let blocked = idx.iter().any(|&j| {
-                j != ia && j != ib && j != ic && point_in_triangle(vertices[j], a, b, c)
-            });
+            let blocked = idx
+                .iter()
+                .any(|&j| j != ia && j != ib && j != ic && point_in_triangle(vertices[j], a, b, c));
             if !blocked {
                 tris.push([ia as u32, ib as u32, ic as u32]);
                 idx.remove(i);
@@ -78,10 +78,17 @@ mod tests {
 
     #[test]
     fn l_shape_covers_its_area_with_convex_parts() {
-        let l: Vec<Vec2> = [(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, 2.0), (0.0, 2.0)]
-            .iter()
-            .map(|&(x, y)| Vec2::new(x, y))
-            .collect();
+        let l: Vec<Vec2> = [
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (2.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 2.0),
+            (0.0, 2.0),
+        ]
+        .iter()
+        .map(|&(x, y)| Vec2::new(x, y))
+        .collect();
         let parts = convex_decomposition(&l);
         assert!(parts.len() >= 2);
         assert!((area_sum(&parts) - 3.0).abs() < 1e-12);

@@ -27,8 +27,10 @@ pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
         };
         for &p in iter {
             while hull.len() >= start + 2
-                && cross(hull[hull.len() - 1] - hull[hull.len() - 2], p - hull[hull.len() - 2])
-                    <= eps
+                && cross(
+                    hull[hull.len() - 1] - hull[hull.len() - 2],
+                    p - hull[hull.len() - 2],
+                ) <= eps
             {
                 hull.pop();
             }
@@ -68,7 +70,11 @@ mod tests {
 
     #[test]
     fn collinear_gives_extremes() {
-        let h = convex_hull(&[Vec2::new(0.0, 0.0), Vec2::new(2.0, 2.0), Vec2::new(1.0, 1.0)]);
+        let h = convex_hull(&[
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 2.0),
+            Vec2::new(1.0, 1.0),
+        ]);
         assert_eq!(h, vec![Vec2::new(0.0, 0.0), Vec2::new(2.0, 2.0)]);
     }
 }

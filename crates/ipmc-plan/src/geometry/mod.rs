@@ -11,7 +11,7 @@ mod segment;
 pub use angle::{unit, unwrap_angles, wrap_angle, wrap_two_pi};
 pub use decompose::{convex_decomposition, triangulate};
 pub use hull::convex_hull;
-pub use polygon::{signed_area, PolygonDefect, Aabb, polygon_defect};
+pub use polygon::{polygon_defect, signed_area, Aabb, PolygonDefect};
 pub use segment::{segment_parameters, segments_intersect};
 
 /// The planar vector type used throughout (parry2d-f64's `DVec2`, in metres).

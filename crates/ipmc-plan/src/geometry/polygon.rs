@@ -43,8 +43,12 @@ impl Aabb {
 
     /// A lower bound of the distance between anything inside the two boxes.
     pub fn distance(&self, other: &Aabb) -> f64 {
-        let dx = (other.min.x - self.max.x).max(self.min.x - other.max.x).max(0.0);
-        let dy = (other.min.y - self.max.y).max(self.min.y - other.max.y).max(0.0);
+        let dx = (other.min.x - self.max.x)
+            .max(self.min.x - other.max.x)
+            .max(0.0);
+        let dy = (other.min.y - self.max.y)
+            .max(self.min.y - other.max.y)
+            .max(0.0);
         (dx * dx + dy * dy).sqrt()
     }
 }
@@ -79,7 +83,10 @@ pub fn polygon_defect(vertices: &[Vec2]) -> Option<PolygonDefect> {
     if n < 3 {
         return Some(PolygonDefect::TooFewVertices(n));
     }
-    if let Some(i) = vertices.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
+    if let Some(i) = vertices
+        .iter()
+        .position(|p| !p.x.is_finite() || !p.y.is_finite())
+    {
         return Some(PolygonDefect::NonFinite(i));
     }
     let extent = {
@@ -142,7 +149,10 @@ mod tests {
     #[test]
     fn bow_tie_is_self_intersecting() {
         let bow = v(&[(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)]);
-        assert!(matches!(polygon_defect(&bow), Some(PolygonDefect::SelfIntersecting(_, _))));
+        assert!(matches!(
+            polygon_defect(&bow),
+            Some(PolygonDefect::SelfIntersecting(_, _))
+        ));
     }
 
     #[test]

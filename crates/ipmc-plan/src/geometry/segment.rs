@@ -86,8 +86,23 @@ mod tests {
     fn touching_and_collinear_overlap_intersect() {
         let a = Vec2::new(0.0, 0.0);
         let b = Vec2::new(1.0, 0.0);
-        assert!(segments_intersect(a, b, Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0)));
-        assert!(segments_intersect(a, b, Vec2::new(0.5, 0.0), Vec2::new(2.0, 0.0)));
-        assert!(!segments_intersect(a, b, Vec2::new(1.1, 0.0), Vec2::new(2.0, 0.0)));
+        assert!(segments_intersect(
+            a,
+            b,
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0)
+        ));
+        assert!(segments_intersect(
+            a,
+            b,
+            Vec2::new(0.5, 0.0),
+            Vec2::new(2.0, 0.0)
+        ));
+        assert!(!segments_intersect(
+            a,
+            b,
+            Vec2::new(1.1, 0.0),
+            Vec2::new(2.0, 0.0)
+        ));
     }
 }

@@ -192,7 +192,8 @@ pub struct LatticeConfig {
     /// Length of one forward arc primitive (m). Default 0.020.
     #[serde(default = "default_primitive_length_m")]
     pub primitive_length_m: f64,
-    /// Search budget: node expansions before giving up. Default 200000.
+    /// Search budget: node expansions before giving up. Default 20000 (the shipped maps
+    /// need under 500; exhausting the budget takes about 2 s on a laptop core).
     #[serde(default = "default_max_expansions")]
     pub max_expansions: usize,
 }
@@ -261,7 +262,7 @@ fn default_primitive_length_m() -> f64 {
     0.020
 }
 fn default_max_expansions() -> usize {
-    200_000
+    20_000
 }
 fn default_time_span_s() -> f64 {
     300.0

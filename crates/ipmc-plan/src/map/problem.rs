@@ -178,9 +178,21 @@ fn vehicle(v: &VehicleConfig) -> Result<Vehicle, PlanError> {
             finite_positive("vehicle.width_m", w, "Table 7.1 uses w = 0.014 m")?,
         ),
         (Some(e), None, None) => {
-            let head_l = finite_positive("vehicle.envelope.head_length_m", e.head_length_m, "give the head length from the centre of mass to the fin root")?;
-            let head_w = finite_positive("vehicle.envelope.head_width_m", e.head_width_m, "give the head width")?;
-            let fin_l = finite_positive("vehicle.envelope.fin_length_m", e.fin_length_m, "give the free IPMC strip length")?;
+            let head_l = finite_positive(
+                "vehicle.envelope.head_length_m",
+                e.head_length_m,
+                "give the head length from the centre of mass to the fin root",
+            )?;
+            let head_w = finite_positive(
+                "vehicle.envelope.head_width_m",
+                e.head_width_m,
+                "give the head width",
+            )?;
+            let fin_l = finite_positive(
+                "vehicle.envelope.fin_length_m",
+                e.fin_length_m,
+                "give the free IPMC strip length",
+            )?;
             let defl = e.fin_max_deflection_m;
             if !defl.is_finite() || defl < 0.0 {
                 return Err(PlanError::config(
@@ -337,15 +349,34 @@ impl MapConfig {
                 ));
             }
         }
-        finite_positive("planner.near_goal_distance_m", p.near_goal_distance_m, "Table 7.1 uses 0.075")?;
+        finite_positive(
+            "planner.near_goal_distance_m",
+            p.near_goal_distance_m,
+            "Table 7.1 uses 0.075",
+        )?;
         finite_positive("planner.step_m", p.step_m, "Table 7.1 uses 0.005")?;
-        finite_positive("planner.goal_tolerance_m", p.goal_tolerance_m, "the default is 0.010")?;
-        finite_positive("planner.goal_heading_tolerance_deg", p.goal_heading_tolerance_deg, "the default is 5")?;
-        finite_positive("planner.edge_error_m", p.edge_error_m, "the default is 5e-5")?;
+        finite_positive(
+            "planner.goal_tolerance_m",
+            p.goal_tolerance_m,
+            "the default is 0.010",
+        )?;
+        finite_positive(
+            "planner.goal_heading_tolerance_deg",
+            p.goal_heading_tolerance_deg,
+            "the default is 5",
+        )?;
+        finite_positive(
+            "planner.edge_error_m",
+            p.edge_error_m,
+            "the default is 5e-5",
+        )?;
         if p.step_m > 0.5 * vehicle.length_m {
             return Err(PlanError::config(
                 "planner.step_m",
-                format!("{} m is more than half the vehicle length {} m", p.step_m, vehicle.length_m),
+                format!(
+                    "{} m is more than half the vehicle length {} m",
+                    p.step_m, vehicle.length_m
+                ),
                 "use a step much smaller than the vehicle (Table 7.1: 0.005 m for R = 0.110 m)",
             ));
         }
@@ -359,10 +390,13 @@ impl MapConfig {
                 "use a turning radius of at least 2/pi x step_m",
             ));
         }
-        if p.heading_candidates < 3 || p.heading_candidates % 2 == 0 {
+        if p.heading_candidates < 3 || p.heading_candidates.is_multiple_of(2) {
             return Err(PlanError::config(
                 "planner.heading_candidates",
-                format!("must be odd and >= 3 (so that 'straight on' is tried), got {}", p.heading_candidates),
+                format!(
+                    "must be odd and >= 3 (so that 'straight on' is tried), got {}",
+                    p.heading_candidates
+                ),
                 "the default is 21",
             ));
         }
@@ -377,11 +411,18 @@ impl MapConfig {
         }
         let lat = &p.lattice;
         finite_positive("planner.lattice.cell_m", lat.cell_m, "the default is 0.010")?;
-        finite_positive("planner.lattice.primitive_length_m", lat.primitive_length_m, "the default is 0.020")?;
+        finite_positive(
+            "planner.lattice.primitive_length_m",
+            lat.primitive_length_m,
+            "the default is 0.020",
+        )?;
         if lat.primitive_length_m < lat.cell_m * std::f64::consts::SQRT_2 {
             return Err(PlanError::config(
                 "planner.lattice.primitive_length_m",
-                format!("{} m does not leave a {} m cell", lat.primitive_length_m, lat.cell_m),
+                format!(
+                    "{} m does not leave a {} m cell",
+                    lat.primitive_length_m, lat.cell_m
+                ),
                 "use a primitive at least 1.42 x cell_m long",
             ));
         }
@@ -396,7 +437,7 @@ impl MapConfig {
             return Err(PlanError::config(
                 "planner.lattice.max_expansions",
                 "must be at least 1",
-                "the default is 200000",
+                "the default is 20000",
             ));
         }
         Ok(())
@@ -404,14 +445,33 @@ impl MapConfig {
 
     fn check_timing(&self) -> Result<(), PlanError> {
         let t = &self.timing;
-        finite_positive("timing.time_span_s", t.time_span_s, "the seed's example uses 300")?;
-        finite_positive("timing.speed_min_mps", t.speed_min_mps, "eq 5.3 is valid from 1.86e-3")?;
-        finite_positive("timing.speed_max_mps", t.speed_max_mps, "eq 5.3 is valid up to 10.6e-3")?;
-        finite_positive("timing.sample_period_s", t.sample_period_s, "the default is 0.5")?;
+        finite_positive(
+            "timing.time_span_s",
+            t.time_span_s,
+            "the seed's example uses 300",
+        )?;
+        finite_positive(
+            "timing.speed_min_mps",
+            t.speed_min_mps,
+            "eq 5.3 is valid from 1.86e-3",
+        )?;
+        finite_positive(
+            "timing.speed_max_mps",
+            t.speed_max_mps,
+            "eq 5.3 is valid up to 10.6e-3",
+        )?;
+        finite_positive(
+            "timing.sample_period_s",
+            t.sample_period_s,
+            "the default is 0.5",
+        )?;
         if t.speed_max_mps < t.speed_min_mps {
             return Err(PlanError::config(
                 "timing.speed_max_mps",
-                format!("{} is below speed_min_mps {}", t.speed_max_mps, t.speed_min_mps),
+                format!(
+                    "{} is below speed_min_mps {}",
+                    t.speed_max_mps, t.speed_min_mps
+                ),
                 "give the reachable speed range in increasing order",
             ));
         }

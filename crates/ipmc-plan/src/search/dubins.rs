@@ -90,13 +90,23 @@ pub fn dubins_paths(a: &Pose, b: &Pose, rho: f64) -> Vec<DubinsPath> {
     let p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb);
     if p2 >= 0.0 {
         let tmp = (cb - ca).atan2(d + sa - sb);
-        push([L, S, L], wrap_two_pi(tmp - al), p2.sqrt(), wrap_two_pi(be - tmp));
+        push(
+            [L, S, L],
+            wrap_two_pi(tmp - al),
+            p2.sqrt(),
+            wrap_two_pi(be - tmp),
+        );
     }
     // RSR
     let p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa);
     if p2 >= 0.0 {
         let tmp = (ca - cb).atan2(d - sa + sb);
-        push([R, S, R], wrap_two_pi(al - tmp), p2.sqrt(), wrap_two_pi(tmp - be));
+        push(
+            [R, S, R],
+            wrap_two_pi(al - tmp),
+            p2.sqrt(),
+            wrap_two_pi(tmp - be),
+        );
     }
     // LSR
     let p2 = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb);

@@ -138,7 +138,8 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
         .unwrap_or(((4.0 * (l_straight + TAU * v.min_turn_radius_m)) / dr).ceil() as usize + 10);
     // A full turning circle plus the near-goal zone: a vehicle that has not come closer to
     // the goal for that long is circling or stuck in a local minimum.
-    let window = ((TAU * v.min_turn_radius_m + 2.0 * cfg.near_goal_distance_m) / dr).ceil() as usize + 10;
+    let window =
+        ((TAU * v.min_turn_radius_m + 2.0 * cfg.near_goal_distance_m) / dr).ceil() as usize + 10;
     let heading_tol = cfg.goal_heading_tolerance_deg.to_radians();
     let n = cfg.heading_candidates;
 

@@ -90,7 +90,9 @@ impl GridHeuristic {
         let nx = ((b.max.x - b.min.x) / cell).ceil().max(1.0) as usize;
         let ny = ((b.max.y - b.min.y) / cell).ceil().max(1.0) as usize;
         let origin = b.min;
-        let center = |i: usize, j: usize| origin + Vec2::new((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell);
+        let center = |i: usize, j: usize| {
+            origin + Vec2::new((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell)
+        };
         let free: Vec<bool> = (0..nx * ny)
             .map(|k| !world.point_blocked(center(k % nx, k / nx)))
             .collect();
@@ -101,7 +103,10 @@ impl GridHeuristic {
         let mut heap = BinaryHeap::new();
         // The goal cell is seeded even if its centre is blocked (the goal itself is free).
         dist[gj * nx + gi] = 0.0;
-        heap.push(Open { f: 0.0, idx: gj * nx + gi });
+        heap.push(Open {
+            f: 0.0,
+            idx: gj * nx + gi,
+        });
         let diag = cell * std::f64::consts::SQRT_2;
         while let Some(Open { f, idx }) = heap.pop() {
             if f > dist[idx] {
@@ -156,7 +161,11 @@ impl GridHeuristic {
 }
 
 /// Runs the fallback search from the start to the exact goal pose.
-pub fn hybrid_astar(world: &World, lat: &LatticeConfig, step_m: f64) -> Result<Path, SearchFailure> {
+pub fn hybrid_astar(
+    world: &World,
+    lat: &LatticeConfig,
+    step_m: f64,
+) -> Result<Path, SearchFailure> {
     let prob = &world.problem;
     let v = prob.vehicle;
     let rho = v.min_turn_radius_m;
@@ -170,13 +179,18 @@ pub fn hybrid_astar(world: &World, lat: &LatticeConfig, step_m: f64) -> Result<P
     let heuristic = |p: &Pose| {
         let dub = super::dubins::dubins_length(p, &goal, rho);
         let g = grid.at(p.com());
-        if dub.is_finite() { dub.max(g) } else { g }
+        if dub.is_finite() {
+            dub.max(g)
+        } else {
+            g
+        }
     };
     let b = world.free_box;
     let key = |p: &Pose| {
         let i = ((p.x_m - b.min.x) / lat.cell_m).floor() as i64;
         let j = ((p.y_m - b.min.y) / lat.cell_m).floor() as i64;
-        let h = (wrap_two_pi(p.heading_rad) / std::f64::consts::TAU * lat.heading_bins as f64).floor() as i64
+        let h = (wrap_two_pi(p.heading_rad) / std::f64::consts::TAU * lat.heading_bins as f64)
+            .floor() as i64
             % lat.heading_bins as i64;
         (i, j, h)
     };
@@ -209,7 +223,9 @@ pub fn hybrid_astar(world: &World, lat: &LatticeConfig, step_m: f64) -> Result<P
         closed.insert(k, ());
         expanded += 1;
         if expanded > lat.max_expansions {
-            return Err(SearchFailure::Budget { expanded: expanded - 1 });
+            return Err(SearchFailure::Budget {
+                expanded: expanded - 1,
+            });
         }
         // Analytic shot: often when close, now and then when far.
         let to_goal = (node.pose.com() - goal.com()).length();
@@ -239,7 +255,11 @@ pub fn hybrid_astar(world: &World, lat: &LatticeConfig, step_m: f64) -> Result<P
             // Arc length, plus small costs for turning and for changing the turn, which
             // keep the path smooth for the tracking controller.
             let turn_cost = 0.05 * len * (kappa.abs() / kmax);
-            let switch_cost = if (kappa - node.kappa).abs() > 1e-12 { 0.02 * len } else { 0.0 };
+            let switch_cost = if (kappa - node.kappa).abs() > 1e-12 {
+                0.02 * len
+            } else {
+                0.0
+            };
             let g = node.g + len + turn_cost + switch_cost;
             if best_g.get(&ck).is_some_and(|&old| old <= g) {
                 continue;
@@ -266,7 +286,13 @@ pub fn hybrid_astar(world: &World, lat: &LatticeConfig, step_m: f64) -> Result<P
 
 /// The first collision-free Dubins path from `from` to `goal`, sampled every `step_m` or
 /// finer, as poses after `from`.
-fn dubins_shot(world: &World, from: &Pose, goal: &Pose, rho: f64, step_m: f64) -> Option<Vec<(Pose, f64)>> {
+fn dubins_shot(
+    world: &World,
+    from: &Pose,
+    goal: &Pose,
+    rho: f64,
+    step_m: f64,
+) -> Option<Vec<(Pose, f64)>> {
     for path in dubins_paths(from, goal, rho).into_iter().take(3) {
         let total = path.length_m();
         let n = (total / step_m).ceil().max(1.0) as usize;
@@ -275,7 +301,11 @@ fn dubins_shot(world: &World, from: &Pose, goal: &Pose, rho: f64, step_m: f64) -
         let mut out = Vec::with_capacity(n);
         let mut ok = true;
         for k in 1..=n {
-            let p = if k == n { *goal } else { path.pose_at(from, k as f64 * ds) };
+            let p = if k == n {
+                *goal
+            } else {
+                path.pose_at(from, k as f64 * ds)
+            };
             if world.step_hit(&prev, &p, ds).is_some() {
                 ok = false;
                 break;

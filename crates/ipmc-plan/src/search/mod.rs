@@ -9,4 +9,6 @@ mod objective;
 pub use dubins::{dubins_length, dubins_paths, DubinsPath, Piece};
 pub use greedy::{greedy_search, GreedyOutcome, GreedyResult};
 pub use hybrid_astar::{hybrid_astar, SearchFailure};
-pub use objective::{far_distance_terms, far_objective, near_objective, Candidate, Target, Weights};
+pub use objective::{
+    far_distance_terms, far_objective, near_objective, Candidate, Target, Weights,
+};

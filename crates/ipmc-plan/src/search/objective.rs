@@ -154,7 +154,10 @@ mod tests {
             far_objective(&c, &t, &W, 0.0)
         });
         let bearing = (t.goal - p).y.atan2((t.goal - p).x);
-        assert!((best - bearing).abs() < 2.0 * PI / 3600.0, "{best} vs {bearing}");
+        assert!(
+            (best - bearing).abs() < 2.0 * PI / 3600.0,
+            "{best} vs {bearing}"
+        );
     }
 
     #[test]
@@ -202,7 +205,8 @@ mod tests {
             com: t.goal,
             heading_rad: t.goal_heading_rad,
         };
-        let current = t.goal - Vec2::new(t.goal_heading_rad.cos(), t.goal_heading_rad.sin()) * 0.005;
+        let current =
+            t.goal - Vec2::new(t.goal_heading_rad.cos(), t.goal_heading_rad.sin()) * 0.005;
         let f0 = near_objective(&at_goal, &t, &W, 0.0, current);
         assert!(f0.abs() < 1e-9, "{f0}");
         for dh in [-0.2, -0.05, 0.05, 0.2] {

@@ -206,10 +206,17 @@ mod tests {
         let l = Obstacle {
             index: 3,
             name: Some("ell".into()),
-            vertices: [(0.0, 0.0), (0.2, 0.0), (0.2, 0.1), (0.1, 0.1), (0.1, 0.2), (0.0, 0.2)]
-                .iter()
-                .map(|&(x, y)| Vec2::new(x, y))
-                .collect(),
+            vertices: [
+                (0.0, 0.0),
+                (0.2, 0.0),
+                (0.2, 0.1),
+                (0.1, 0.1),
+                (0.1, 0.2),
+                (0.0, 0.2),
+            ]
+            .iter()
+            .map(|&(x, y)| Vec2::new(x, y))
+            .collect(),
         };
         let e = ExpandedObstacle::new(&l, 0.01, 1e-5).unwrap();
         assert!(e.parts.len() >= 2);

@@ -44,7 +44,10 @@ impl World {
         if free_box.max.x <= free_box.min.x || free_box.max.y <= free_box.min.y {
             return Err(PlanError::config(
                 "workspace",
-                format!("narrower than the vehicle width {} m", problem.vehicle.width_m),
+                format!(
+                    "narrower than the vehicle width {} m",
+                    problem.vehicle.width_m
+                ),
                 "enlarge the workspace",
             ));
         }
@@ -87,15 +90,16 @@ impl World {
             }
             Some(Hit::Obstacle(i)) => {
                 let o = &self.obstacles[i];
-                let inside_original = self.problem.obstacles[i]
-                    .vertices
-                    .len()
-                    .ge(&3)
+                let inside_original = self.problem.obstacles[i].vertices.len().ge(&3)
                     && o.original_contains(pose.com());
                 Err(err(
                     format!(
                         "the vehicle {} obstacle {} (grown by the half width plus margin, {} m)",
-                        if inside_original { "lies inside" } else { "overlaps" },
+                        if inside_original {
+                            "lies inside"
+                        } else {
+                            "overlaps"
+                        },
                         o.label,
                         v.dilation_radius_m()
                     ),
