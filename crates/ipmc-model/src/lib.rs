@@ -28,6 +28,7 @@ pub mod hydro;
 pub mod identify;
 pub mod input;
 pub mod math;
+pub mod measure;
 pub mod params;
 
 pub use dynamics::{Medium, ModelConfig, ModelKind, Preset, Sample, VehicleModel};
