@@ -1,0 +1,132 @@
+//! The local-error norm and the step-size controller shared by both integrators.
+//!
+//! The error of a step is the weighted RMS norm of the embedded error estimate `e`,
+//! `err = sqrt(1/N sum (e_i / sc_i)^2)` with `sc_i = atol + rtol max(|y_i|, |y_new_i|)`
+//! (Hairer, Norsett & Wanner, Solving ODEs I, 2nd ed., sec II.4, eq 4.11). A step is
+//! accepted when `err <= 1`. The next step follows the PI controller of Gustafsson,
+//! `h_new = h * safety * err_n^(-0.7/k) * err_(n-1)^(0.4/k)` (same book, sec IV.2 and
+//! eq II.4.14's discussion), where `k` is the order of the error estimate plus one.
+
+/// Weighted RMS norm of the error estimate `err` for a step from `y0` to `y1`.
+pub(crate) fn error_norm(err: &[f64], y0: &[f64], y1: &[f64], rtol: f64, atol: f64) -> f64 {
+    let mut sum = 0.0;
+    for ((e, a), b) in err.iter().zip(y0).zip(y1) {
+        let sc = atol + rtol * a.abs().max(b.abs());
+        let r = e / sc;
+        sum += r * r;
+    }
+    let norm = (sum / err.len().max(1) as f64).sqrt();
+    // A NaN anywhere (a stage that left the model's domain) counts as an infinitely large
+    // error, so the step is rejected and retried smaller instead of being accepted.
+    if norm.is_nan() {
+        f64::INFINITY
+    } else {
+        norm
+    }
+}
+
+/// Weighted RMS norm of a vector `v` with weights `atol + rtol |y_i|` (initial-step guess).
+pub(crate) fn weighted_norm(v: &[f64], y: &[f64], rtol: f64, atol: f64) -> f64 {
+    let mut sum = 0.0;
+    for (vi, yi) in v.iter().zip(y) {
+        let r = vi / (atol + rtol * yi.abs());
+        sum += r * r;
+    }
+    (sum / v.len().max(1) as f64).sqrt()
+}
+
+/// Gustafsson's PI step-size controller with safety factor and bounds.
+#[derive(Debug, Clone)]
+pub(crate) struct PiController {
+    /// Exponent of the proportional-integral term, 0.7 / k.
+    alpha: f64,
+    /// Exponent of the previous error, 0.4 / k.
+    beta: f64,
+    /// Exponent of a rejection (pure I control), 1 / k.
+    inv_k: f64,
+    /// Error of the previous accepted step (1e-4 at most weight).
+    err_prev: f64,
+    /// True right after a rejection: the next accepted step must not grow.
+    after_rejection: bool,
+}
+
+/// Safety factor applied to every proposal.
+const SAFETY: f64 = 0.9;
+/// Largest growth of one step to the next.
+const FAC_MAX: f64 = 5.0;
+/// Largest shrink of one step to the next.
+const FAC_MIN: f64 = 0.2;
+
+impl PiController {
+    /// `k` is the order of the local error estimate, i.e. embedded order + 1.
+    pub(crate) fn new(k: usize) -> Self {
+        let k = k as f64;
+        Self {
+            alpha: 0.7 / k,
+            beta: 0.4 / k,
+            inv_k: 1.0 / k,
+            err_prev: 1.0,
+            after_rejection: false,
+        }
+    }
+
+    /// Forgets the error history (after a restart).
+    pub(crate) fn reset(&mut self) {
+        self.err_prev = 1.0;
+        self.after_rejection = false;
+    }
+
+    /// Factor for the next step after an accepted step with error `err <= 1`.
+    pub(crate) fn accept(&mut self, err: f64) -> f64 {
+        // A tiny error must not produce an unbounded factor; the floor also keeps the
+        // power finite when the estimate is exactly zero (a linear problem solved exactly).
+        let err = err.max(1e-10);
+        let mut fac = SAFETY * err.powf(-self.alpha) * self.err_prev.powf(self.beta);
+        fac = fac.clamp(FAC_MIN, FAC_MAX);
+        if self.after_rejection {
+            fac = fac.min(1.0);
+        }
+        self.err_prev = err.max(1e-4);
+        self.after_rejection = false;
+        fac
+    }
+
+    /// Factor for retrying a rejected step with error `err > 1` (possibly infinite).
+    pub(crate) fn reject(&mut self, err: f64) -> f64 {
+        self.after_rejection = true;
+        if err.is_finite() {
+            (SAFETY * err.powf(-self.inv_k)).clamp(FAC_MIN, 1.0)
+        } else {
+            FAC_MIN
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn norm_is_weighted_rms_with_the_larger_magnitude() {
+        // sc = 1e-3 + 1e-2 * max(|y0|, |y1|) = 1e-3 + 1e-2 * 2 = 0.021 for the first entry,
+        // 1e-3 + 1e-2 * 0 = 1e-3 for the second.
+        let e = [0.021, 0.001];
+        let n = error_norm(&e, &[2.0, 0.0], &[-1.0, 0.0], 1e-2, 1e-3);
+        assert!((n - 1.0).abs() < 1e-12, "{n}");
+        let n = error_norm(&[f64::NAN, 0.0], &[1.0, 1.0], &[1.0, 1.0], 1e-2, 1e-3);
+        assert!(n.is_infinite());
+    }
+
+    #[test]
+    fn controller_grows_on_small_errors_and_respects_its_bounds() {
+        let mut c = PiController::new(3);
+        assert_eq!(c.accept(0.0), FAC_MAX);
+        let f = c.accept(1.0);
+        assert!((FAC_MIN..1.0).contains(&f), "{f}");
+        assert_eq!(c.reject(f64::INFINITY), FAC_MIN);
+        // After a rejection the next accepted step does not grow.
+        assert!(c.accept(1e-6) <= 1.0);
+        let r = c.reject(8.0);
+        assert!((r - SAFETY * 0.5).abs() < 1e-12, "{r}");
+    }
+}
