@@ -487,3 +487,129 @@ impl MapConfig {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::{FinEnvelope, PlannerConfig, TimingConfig, WorkspaceConfig};
+
+    fn map() -> MapConfig {
+        MapConfig {
+            description: None,
+            workspace: WorkspaceConfig {
+                x_min_m: 0.0,
+                x_max_m: 1.0,
+                y_min_m: 0.0,
+                y_max_m: 0.5,
+            },
+            vehicle: VehicleConfig {
+                length_m: Some(0.110),
+                width_m: Some(0.014),
+                envelope: None,
+                min_turn_radius_m: 0.05,
+                safety_margin_m: 0.0,
+            },
+            start: PoseConfig {
+                x_m: 0.2,
+                y_m: 0.2,
+                heading_deg: Some(90.0),
+                heading_rad: None,
+            },
+            goal: PoseConfig {
+                x_m: 0.8,
+                y_m: 0.2,
+                heading_deg: None,
+                heading_rad: Some(-0.5),
+            },
+            obstacles: vec![],
+            planner: PlannerConfig::default(),
+            timing: TimingConfig::default(),
+        }
+    }
+
+    #[test]
+    fn headings_in_degrees_or_radians() {
+        let p = map().to_problem().unwrap();
+        assert!((p.start.heading_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert_eq!(p.goal.heading_rad, -0.5);
+        let mut m = map();
+        m.goal.heading_deg = Some(10.0);
+        assert!(m
+            .to_problem()
+            .unwrap_err()
+            .to_string()
+            .contains("keep only one"));
+        m.goal.heading_deg = None;
+        m.goal.heading_rad = None;
+        assert!(m
+            .to_problem()
+            .unwrap_err()
+            .to_string()
+            .contains("no heading"));
+    }
+
+    #[test]
+    fn envelope_gives_the_enclosing_rectangle() {
+        let mut m = map();
+        m.vehicle.length_m = None;
+        m.vehicle.width_m = None;
+        m.vehicle.envelope = Some(FinEnvelope {
+            head_length_m: 0.06,
+            head_width_m: 0.012,
+            fin_length_m: 0.05,
+            fin_max_deflection_m: 0.009,
+        });
+        let v = m.to_problem().unwrap().vehicle;
+        assert!((v.length_m - 0.110).abs() < 1e-15);
+        assert!((v.width_m - 0.018).abs() < 1e-15); // 2 x 9 mm deflection beats the head
+        m.vehicle.width_m = Some(0.01);
+        assert!(m
+            .to_problem()
+            .unwrap_err()
+            .to_string()
+            .contains("both envelope"));
+    }
+
+    #[test]
+    fn clockwise_obstacles_are_reoriented_and_holes_rejected() {
+        let mut m = map();
+        m.obstacles.push(ObstacleConfig {
+            name: Some("cw".into()),
+            vertices_m: vec![[0.4, 0.1], [0.4, 0.2], [0.5, 0.2], [0.5, 0.1]],
+            holes_m: None,
+        });
+        let p = m.to_problem().unwrap();
+        assert!(signed_area(&p.obstacles[0].vertices) > 0.0);
+        m.obstacles[0].holes_m = Some(vec![vec![[0.42, 0.12], [0.45, 0.12], [0.45, 0.15]]]);
+        let e = m.to_problem().unwrap_err().to_string();
+        assert!(e.contains("obstacle #0 'cw'") && e.contains("hole"), "{e}");
+    }
+
+    #[test]
+    fn nonsense_numbers_name_their_field() {
+        let mut m = map();
+        m.vehicle.min_turn_radius_m = -1.0;
+        assert!(m
+            .to_problem()
+            .unwrap_err()
+            .to_string()
+            .contains("vehicle.min_turn_radius_m"));
+        let mut m = map();
+        m.workspace.x_max_m = f64::NAN;
+        assert!(m
+            .to_problem()
+            .unwrap_err()
+            .to_string()
+            .contains("workspace.x_max_m"));
+        let mut m = map();
+        m.planner.heading_candidates = 20;
+        assert!(m.to_problem().unwrap_err().to_string().contains("odd"));
+        let mut m = map();
+        m.timing.speed_max_mps = 1e-3;
+        assert!(m
+            .to_problem()
+            .unwrap_err()
+            .to_string()
+            .contains("timing.speed_max_mps"));
+    }
+}

@@ -90,8 +90,7 @@ impl World {
             }
             Some(Hit::Obstacle(i)) => {
                 let o = &self.obstacles[i];
-                let inside_original = self.problem.obstacles[i].vertices.len().ge(&3)
-                    && o.original_contains(pose.com());
+                let inside_original = o.original_contains(pose.com());
                 Err(err(
                     format!(
                         "the vehicle {} obstacle {} (grown by the half width plus margin, {} m)",
