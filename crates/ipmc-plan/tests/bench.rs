@@ -10,18 +10,25 @@ use std::time::Duration;
 
 use ipmc_plan::{plan, MapConfig, World};
 
-fn median_time(name: &str, runs: usize) -> (Duration, Duration, &'static str) {
+fn median_time(name: &str, runs: usize) -> (Duration, Duration, String) {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenarios/maps")
         .join(name);
     let map: MapConfig = serde_yaml::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
     let world = World::new(map.to_problem().unwrap(), map.planner.edge_error_m).unwrap();
     let mut times = Vec::with_capacity(runs);
-    let mut planner = "";
+    let mut planner = String::new();
     for _ in 0..runs {
         let r = plan(&world, &map.planner).unwrap();
         times.push(r.planning_time);
-        planner = r.path.planner.name();
+        planner = format!(
+            "{}; {:.4} m, final error {:.4} m / {:+.2} deg, clearance {:.4} m",
+            r.path.planner.name(),
+            r.path.length_m(),
+            r.final_position_error_m,
+            r.final_heading_error_rad.to_degrees(),
+            r.clearance_m
+        );
     }
     times.sort();
     (times[runs / 2], times[runs - 1], planner)
