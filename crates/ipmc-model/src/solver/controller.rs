@@ -1,11 +1,12 @@
-//! The local-error norm and the step-size controller shared by both integrators.
+//! The local-error norm and the step-size controller shared by all schemes.
 //!
 //! The error of a step is the weighted RMS norm of the embedded error estimate `e`,
 //! `err = sqrt(1/N sum (e_i / sc_i)^2)` with `sc_i = atol + rtol max(|y_i|, |y_new_i|)`
-//! (Hairer, Norsett & Wanner, Solving ODEs I, 2nd ed., sec II.4, eq 4.11). A step is
-//! accepted when `err <= 1`. The next step follows the PI controller of Gustafsson,
-//! `h_new = h * safety * err_n^(-0.7/k) * err_(n-1)^(0.4/k)` (same book, sec IV.2 and
-//! eq II.4.14's discussion), where `k` is the order of the error estimate plus one.
+//! (Hairer, Norsett & Wanner, Solving ODEs I, 2nd ed., sec II.4). A step is
+//! accepted when `err <= 1`. The next step follows the PI controller of K. Gustafsson
+//! ("Control theoretic techniques for stepsize selection in explicit Runge-Kutta
+//! methods", ACM TOMS 17 (1991) 533-554), `h_new = h * safety * err_n^(-0.7/k) *
+//! err_(n-1)^(0.4/k)`, where `k` is the order of the error estimate plus one.
 
 /// Weighted RMS norm of the error estimate `err` for a step from `y0` to `y1`.
 pub(crate) fn error_norm(err: &[f64], y0: &[f64], y1: &[f64], rtol: f64, atol: f64) -> f64 {

@@ -123,7 +123,7 @@ fn non_autonomous_problems_converge_with_full_order() {
 fn global_error_is_proportional_to_the_tolerance() {
     // Kepler e = 0.5 over 5 s at rtol 1e-5, 1e-7, 1e-9 (atol = rtol / 1000): the global
     // error must fall with the tolerance, by at least 10x per 100x of tolerance, and stay
-    // within 300 tolerances. Measured global errors: Rodas5P 1.2e-4, 8.1e-7, 8.1e-9;
+    // within 300 tolerances. Measured global errors: Rodas5P 3.1e-6, 2.0e-8, 1.6e-10;
     // ROS34PW2 4.1e-6, 3.6e-8, 3.7e-10; Dopri5 2.7e-5, 5.8e-7, 6.0e-9.
     for method in ALL {
         let mut errors = Vec::new();
@@ -150,8 +150,8 @@ fn global_error_is_proportional_to_the_tolerance() {
 #[test]
 fn van_der_pol_mu_1000_matches_the_published_reference() {
     // Stiff Van der Pol (eps = 1e-6, mu = 1000) on [0, 2], rtol = atol = 1e-6, against the
-    // test-set reference (within 20 tolerances). Measured: Rodas5P 748 steps (error 0.0006
-    // tolerances by finite differences, 0.03 analytic), ROS34PW2 4310 steps (0.23);
+    // test-set reference (within 20 tolerances). Measured: Rodas5P 758 steps (error 0.14
+    // tolerances by finite differences, 760 steps and 0.13 analytic), ROS34PW2 4400 (0.10);
     // Dormand-Prince needs 1.16 million (its stability limit), so it is left to the
     // benchmark.
     for (method, max_steps) in [(Method::Rosenbrock, 1500), (Method::Ros34pw2, 9000)] {
@@ -184,10 +184,10 @@ fn van_der_pol_mu_1000_matches_the_published_reference() {
 
 #[test]
 fn robertson_matches_the_published_reference_and_conserves_mass() {
-    // Robertson on [0, 40], rtol 1e-6, atol 1e-10. Measured: Rodas5P 128 steps,
+    // Robertson on [0, 40], rtol 1e-6, atol 1e-10. Measured: Rodas5P 92 steps,
     // ROS34PW2 342; Dormand-Prince 34 585 (stability-limited).
     for (method, max_steps) in [
-        (Method::Rosenbrock, 400),
+        (Method::Rosenbrock, 300),
         (Method::Ros34pw2, 1000),
         (Method::Dopri5, 70_000),
     ] {
@@ -203,9 +203,9 @@ fn robertson_matches_the_published_reference_and_conserves_mass() {
         integ.advance_to(&mut p, 40.0, &mut |_| {}).unwrap();
         let y = integ.y();
         for (i, (a, r)) in y.iter().zip(&ROBERTSON_REFERENCE_AT_40).enumerate() {
-            // 1e-4 relative: the published values have 10-16 digits, the run rtol 1e-6.
+            // 2e-5 relative: the published values have 10 digits, the run rtol 1e-6.
             assert!(
-                (a - r).abs() <= 1e-4 * r.abs(),
+                (a - r).abs() <= 2e-5 * r.abs(),
                 "{method:?}: y{} = {a} vs {r}",
                 i + 1
             );
@@ -227,7 +227,7 @@ fn fin_like_problem_is_accurate_and_the_top_mode_does_not_limit_the_step() {
     // switched on at t = 0 rings the beam modes for a few seconds) the Rosenbrock step is
     // set by the 2 Hz drive: over [4 s, 8 s] the mean step must exceed 10 / omega_top
     // (Dormand-Prince is held below 3.3 / omega_top by its stability region).
-    // Measured: Rodas5P mean step 5.7 ms = 46 / omega_top, error 0.02 tolerances.
+    // Measured: Rodas5P mean step 6.2 ms = 50 / omega_top, error 0.03 tolerances.
     let mut p = FinLike::new(4);
     let omega_top = p.top_mode_rad_s();
     let options = SolverOptions::default();
