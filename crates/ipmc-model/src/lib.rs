@@ -13,6 +13,8 @@
 //!   4.9, 4.15-4.16), with the velocity-product terms the seed drops kept by default.
 //! - [`input`]: sine, step, chirp, schedule and sampled drive voltages with saturation.
 //! - [`effects`]: the seam for extra physical terms (yaw damping, tether, wall, ...).
+//! - [`solver`]: error-controlled integrators (Rodas5P, ROS34PW2, Dormand-Prince 5(4)).
+//! - [`sim`]: the simulator with fixed-rate output and the end-of-run summary.
 //! - [`params`]: the seed's tables as named presets.
 //!
 //! Nothing in this crate reads files or prints: the command-line tool and the other
@@ -30,6 +32,8 @@ pub mod input;
 pub mod math;
 pub mod measure;
 pub mod params;
+pub mod sim;
+pub mod solver;
 
 pub use dynamics::{Medium, ModelConfig, ModelKind, Preset, Sample, VehicleModel};
 pub use error::{format_state, require_non_negative, require_positive, ModelError};
