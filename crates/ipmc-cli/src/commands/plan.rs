@@ -23,15 +23,21 @@ use crate::table::TableWriter;
 use crate::yaml::{load_yaml_file, YamlFile};
 
 /// Columns of the reference CSV (ch 7.2).
-pub const CSV_COLUMNS: [&str; 5] = ["t_s", "x_ref_m", "y_ref_m", "heading_ref_rad", "speed_ref_mps"];
+pub const CSV_COLUMNS: [&str; 5] = [
+    "t_s",
+    "x_ref_m",
+    "y_ref_m",
+    "heading_ref_rad",
+    "speed_ref_mps",
+];
 
 /// Options of `ipmc plan`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
   ipmc plan scenarios/maps/table-7-1.yaml
   ipmc plan scenarios/maps/table-7-1.yaml --out refs.csv --svg map.svg
-  ipmc plan scenarios/maps/dead-end.yaml --svg dead-end.svg     # greedy stalls, hybrid A* takes over
-  ipmc plan scenarios/maps/obstacles-100.yaml --bench 20         # planning time statistics
+  ipmc plan scenarios/maps/dead-end.yaml --svg dead-end.svg   # fallback
+  ipmc plan scenarios/maps/obstacles-100.yaml --bench 20       # timing
 
 Exit status: 0 with a verified path, 1 when no path exists (unreachable goal or search
 budget exhausted), 2 for a bad map or option.")]
@@ -67,7 +73,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     if let Some(p) = args.sample_period_s {
         if !p.is_finite() || p <= 0.0 {
-            anyhow::bail!("--sample-period-s {p}: must be a positive number of seconds (default 0.5)");
+            anyhow::bail!(
+                "--sample-period-s {p}: must be a positive number of seconds (default 0.5)"
+            );
         }
         map.timing.sample_period_s = p;
     }
@@ -95,10 +103,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(runs) = args.bench {
         bench(&world, &map, runs)?;
     }
-    let cruise = refs
-        .iter()
-        .map(|r| r.speed_ref_mps)
-        .fold(0.0, f64::max);
+    let cruise = refs.iter().map(|r| r.speed_ref_mps).fold(0.0, f64::max);
     println!(
         "references:    {} samples over {} s, cruise {:.2} mm/s (reachable {:.2} to {:.2} mm/s)",
         refs.len(),
@@ -121,7 +126,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// Turns a library error into one that names the map file, line and field.
 fn located(file: &YamlFile<MapConfig>, e: PlanError) -> anyhow::Error {
     let (field, message, fix) = match &e {
-        PlanError::Config { field, problem, fix } => (field.clone(), problem.clone(), fix.clone()),
+        PlanError::Config {
+            field,
+            problem,
+            fix,
+        } => (field.clone(), problem.clone(), fix.clone()),
         PlanError::Obstacle {
             index,
             label,
@@ -176,7 +185,10 @@ fn print_report(map_path: &Path, map: &MapConfig, world: &World, r: &PlanReport)
             r.clearance_m, r.wall_clearance_m
         );
     } else {
-        println!("clearance:     no obstacles; {:.4} m to the walls", r.wall_clearance_m);
+        println!(
+            "clearance:     no obstacles; {:.4} m to the walls",
+            r.wall_clearance_m
+        );
     }
     let end = r.path.end();
     println!(
@@ -219,9 +231,18 @@ fn bench(world: &World, map: &MapConfig, runs: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_csv(out: &Path, map_path: &Path, r: &PlanReport, refs: &[ipmc_plan::Reference]) -> anyhow::Result<()> {
+fn write_csv(
+    out: &Path,
+    map_path: &Path,
+    r: &PlanReport,
+    refs: &[ipmc_plan::Reference],
+) -> anyhow::Result<()> {
     let comments = [
-        format!("ipmc plan {} (ipmc {})", map_path.display(), env!("CARGO_PKG_VERSION")),
+        format!(
+            "ipmc plan {} (ipmc {})",
+            map_path.display(),
+            env!("CARGO_PKG_VERSION")
+        ),
         format!("planner: {}", r.path.planner.name()),
         format!(
             "path length {:.4} m, clearance {:.4} m, final error {:.4} m / {:.2} deg",
@@ -230,13 +251,20 @@ fn write_csv(out: &Path, map_path: &Path, r: &PlanReport, refs: &[ipmc_plan::Ref
             r.final_position_error_m,
             r.final_heading_error_rad.to_degrees()
         ),
-        "heading_ref_rad is continuous (unwrapped); speeds stay within the map's reachable range".to_string(),
+        "heading_ref_rad is continuous (unwrapped); speeds stay within the map's reachable range"
+            .to_string(),
     ];
     let comment_refs: Vec<&str> = comments.iter().map(String::as_str).collect();
     let mut w = TableWriter::create_with_comments(out, &comment_refs, &CSV_COLUMNS)
         .with_context(|| format!("writing the references to {}", out.display()))?;
     for x in refs {
-        w.write_row(&[x.t_s, x.x_ref_m, x.y_ref_m, x.heading_ref_rad, x.speed_ref_mps])?;
+        w.write_row(&[
+            x.t_s,
+            x.x_ref_m,
+            x.y_ref_m,
+            x.heading_ref_rad,
+            x.speed_ref_mps,
+        ])?;
     }
     w.finish()?;
     Ok(())
