@@ -53,6 +53,9 @@ pub enum ControlError {
     /// A closed-loop simulation produced NaN or infinite values.
     #[error("the closed loop diverged at t = {t_s:.3} s: {state}")]
     Diverged { t_s: f64, state: String },
+    /// The nonlinear simulator failed (divergence, step-size collapse, bad model).
+    #[error("the vehicle simulation failed near t = {t_s:.3} s: {message}")]
+    Simulation { t_s: f64, message: String },
     /// A reference or measurement signal that cannot be used.
     #[error("invalid signal `{name}`: {reason}")]
     InvalidSignal { name: String, reason: String },

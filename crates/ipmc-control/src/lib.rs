@@ -16,6 +16,8 @@
 //! - [`mrac`]: ch 8's MIMO output-feedback model reference adaptive control with the SDU
 //!   factorization of the high-frequency gain.
 //! - [`ControllerConfig`]: the `controller:` section of a scenario (`kind: ...`).
+//! - [`identify`]: the step experiments of ch 6.1 on the nonlinear model and the fits of
+//!   G11, G12, G22 (eq 6.1-6.5) by simulation-error minimization.
 //! - [`plant`]: the linear plant `G(s)` of eq 6.6/8.1 as data (plant files, the seed's
 //!   printed plants by name).
 //! - [`lti`]: transfer functions, state-space realizations, minimal realization,
@@ -31,6 +33,7 @@ mod config;
 pub mod controller;
 pub mod decoupling;
 mod error;
+pub mod identify;
 pub mod lti;
 pub mod metrics;
 pub mod mrac;

@@ -5,9 +5,11 @@
 mod linear;
 mod record;
 mod run;
+mod sim_vehicle;
 mod vehicle;
 
 pub use linear::{run_linear, LinearRunOptions};
 pub use record::{ClosedLoopRecord, LoopSample};
 pub use run::{run, ClosedLoopConfig, MeasurementFilter};
+pub use sim_vehicle::SimVehicle;
 pub use vehicle::{LinearSample, LinearVehicle, Vehicle};

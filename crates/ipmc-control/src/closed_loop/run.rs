@@ -6,7 +6,8 @@
 //! instantaneous speed of eq 5.1 carries a ripple at twice the 2 Hz drive frequency that the
 //! linear models of ch 6 and 8 average away. `period_average` feeds the controller the mean
 //! over the last drive period (a moving average that removes the ripple and its harmonics
-//! exactly, at the price of a half-period delay).
+//! exactly, at the price of a half-period delay); by default the speed is averaged and the
+//! heading is not.
 
 use super::record::{ClosedLoopRecord, LoopSample};
 use super::vehicle::Vehicle;
@@ -35,6 +36,8 @@ pub enum MeasurementFilter {
     PeriodAverage,
     /// The latest sample as it is.
     None,
+    /// The controller's preference ([`Controller::prefers_averaged_heading`]).
+    Auto,
 }
 
 /// Timing of a closed loop (the `closed_loop:` section of a scenario).
@@ -47,9 +50,18 @@ pub struct ClosedLoopConfig {
     /// Rate at which the vehicle is sampled for the measurement filter, Hz. Default 100.
     #[serde(default = "rate")]
     pub measurement_rate_hz: f64,
-    /// The measurement filter. Default `period_average`.
+    /// The filter on the speed. Default `period_average` (removes the stroke ripple).
     #[serde(default)]
-    pub measurement_filter: MeasurementFilter,
+    pub speed_filter: MeasurementFilter,
+    /// The filter on the heading. Default `auto`: averaged for the decoupling controller and
+    /// the MRAC (designed on linear models of the averaged motion), not for the ch 5 laws,
+    /// whose K_phi = 50 V/rad loop the half-period delay of the average destabilizes.
+    #[serde(default = "auto_filter")]
+    pub heading_filter: MeasurementFilter,
+}
+
+fn auto_filter() -> MeasurementFilter {
+    MeasurementFilter::Auto
 }
 
 impl Default for ClosedLoopConfig {
@@ -57,7 +69,8 @@ impl Default for ClosedLoopConfig {
         ClosedLoopConfig {
             control_period_s: period(),
             measurement_rate_hz: rate(),
-            measurement_filter: MeasurementFilter::default(),
+            speed_filter: MeasurementFilter::PeriodAverage,
+            heading_filter: MeasurementFilter::Auto,
         }
     }
 }
@@ -87,7 +100,8 @@ impl ClosedLoopConfig {
 /// The moving average over one drive period (or the latest sample).
 #[derive(Debug, Clone)]
 struct Filter {
-    kind: MeasurementFilter,
+    speed: MeasurementFilter,
+    heading: MeasurementFilter,
     window: VecDeque<(f64, f64, f64)>,
     unwrap: HeadingUnwrapper,
 }
@@ -108,15 +122,16 @@ impl Filter {
 
     fn value(&self) -> Option<(f64, f64, f64)> {
         let last = *self.window.back()?;
-        match self.kind {
-            MeasurementFilter::None => Some(last),
-            MeasurementFilter::PeriodAverage => {
-                let n = self.window.len() as f64;
-                let v = self.window.iter().map(|s| s.1).sum::<f64>() / n;
-                let h = self.window.iter().map(|s| s.2).sum::<f64>() / n;
-                Some((last.0, v, h))
-            }
-        }
+        let n = self.window.len() as f64;
+        let v = match self.speed {
+            MeasurementFilter::None => last.1,
+            _ => self.window.iter().map(|s| s.1).sum::<f64>() / n,
+        };
+        let h = match self.heading {
+            MeasurementFilter::None => last.2,
+            _ => self.window.iter().map(|s| s.2).sum::<f64>() / n,
+        };
+        Some((last.0, v, h))
     }
 }
 
@@ -135,7 +150,13 @@ pub fn run<V: Vehicle>(
     cfg.validate("closed_loop")?;
     require_positive("duration_s", duration_s)?;
     let mut filter = Filter {
-        kind: cfg.measurement_filter,
+        speed: cfg.speed_filter,
+        heading: match cfg.heading_filter {
+            MeasurementFilter::Auto if !controller.prefers_averaged_heading() => {
+                MeasurementFilter::None
+            }
+            f => f,
+        },
         window: VecDeque::new(),
         unwrap: HeadingUnwrapper::default(),
     };
@@ -216,7 +237,8 @@ mod tests {
             let cfg = ClosedLoopConfig {
                 control_period_s: 0.05,
                 measurement_rate_hz: 100.0,
-                measurement_filter: filter,
+                speed_filter: filter,
+                heading_filter: MeasurementFilter::None,
             };
             let mut raw = 0usize;
             let rec = run(&mut v, &mut c, &r, &cfg, 60.0, &mut |_, _, _| raw += 1).unwrap();
@@ -240,7 +262,7 @@ mod tests {
         let cfg = ClosedLoopConfig {
             control_period_s: 0.05,
             measurement_rate_hz: 10.0,
-            measurement_filter: MeasurementFilter::None,
+            ..Default::default()
         };
         assert!(cfg
             .validate("closed_loop")

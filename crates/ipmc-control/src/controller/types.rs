@@ -91,6 +91,14 @@ pub trait Controller: Send {
     /// A short name for logs (`proportional`, `pi`, `decoupling`, `mrac`).
     fn name(&self) -> &'static str;
 
+    /// Whether the controller should see the heading averaged over a drive period when the
+    /// vehicle's heading wobbles with the stroke (the default of a closed loop's
+    /// `heading_filter: auto`). The linear-model designs of ch 6 and 8 assume the averaged
+    /// heading; the fast proportional yaw law of ch 5 is destabilized by the average's delay.
+    fn prefers_averaged_heading(&self) -> bool {
+        true
+    }
+
     /// Internal signals of the last step.
     fn telemetry(&self) -> Telemetry {
         Telemetry::default()

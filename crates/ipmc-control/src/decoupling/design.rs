@@ -123,8 +123,20 @@ pub struct DecouplingDesign {
     pub realization: StateSpace,
 }
 
+/// Roots in the closed right half plane, except those at the origin.
 fn unstable(roots: &[C64]) -> Option<C64> {
-    roots.iter().copied().find(|r| r.re >= -1e-12)
+    roots
+        .iter()
+        .copied()
+        .find(|r| r.re >= -1e-12 && r.norm() > ORIGIN_TOL)
+}
+
+/// A root this close to the origin is an integrator (an identified heading often is one:
+/// "the heading angle maintains a constant slope", ch 6.1.3).
+const ORIGIN_TOL: f64 = 1e-6;
+
+fn has_origin_root(roots: &[C64]) -> bool {
+    roots.iter().any(|r| r.norm() <= ORIGIN_TOL)
 }
 
 /// Designs `D = G^{-1} Q (I - Q)^{-1}` for `plant`; `field` names the controller section.
@@ -146,8 +158,17 @@ pub fn design(
         }
     }
     let g = plant.tf();
+    // A plant integrator is allowed when both loop shapes have one (q(0) = 1): the pole of
+    // G at the origin then cancels the integrator of q/(1 - q) inside D, not in the loop.
+    let integrating_q = [q11, q22].iter().all(|q| (q.dc_gain() - 1.0).abs() < 1e-9);
     for i in 0..2 {
         for j in 0..2 {
+            if has_origin_root(&g.get(i, j).poles()) && !integrating_q {
+                return Err(ControlError::design(
+                    name,
+                    format!("plant entry G{}{} has a pole at the origin; the desired responses must have unit steady-state gain (q(0) = 1) so that D does not cancel it with a zero", i + 1, j + 1),
+                ));
+            }
             if let Some(p) = unstable(&g.get(i, j).poles()) {
                 return Err(ControlError::design(
                     name,
@@ -354,5 +375,37 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("transmission zero"), "{err}");
+    }
+}
+
+#[cfg(test)]
+mod integrator_tests {
+    use super::*;
+    use crate::plant::NamedPlant;
+
+    #[test]
+    fn integrating_heading_plant_is_accepted_and_decoupled() {
+        // G22 = (0.275 s + 0.0024)/(s (s + 1.27)): the heading integrates the bias.
+        let mut cfg = NamedPlant::SeedEq8_2.config();
+        cfg.g22 = TfConfig {
+            num: vec![0.275, 0.0024],
+            den: vec![1.0, 1.27, 0.0],
+        };
+        let plant = LinearPlant::from_config(&cfg, "plant").unwrap();
+        let q = DesiredResponseConfig::default().tf("q").unwrap();
+        let d = design(&plant, &q, &q, "controller").unwrap();
+        // The plant's integrator replaces the controller's: d22 has no pole at the origin.
+        assert_eq!(
+            d.d.get(1, 1).den().zero_roots(),
+            0,
+            "{}",
+            d.d.get(1, 1).pretty()
+        );
+        for s in [C64::new(0.0, 0.4), C64::new(0.0, 3.0)] {
+            let l = plant.tf().eval(s) * d.realization.eval(s).unwrap();
+            let id = nalgebra::DMatrix::<C64>::identity(2, 2);
+            let t = (&id + &l).lu().solve(&l).unwrap();
+            assert!((t[(1, 1)] - q.eval(s)).norm() < 1e-8 && t[(0, 1)].norm() < 1e-8);
+        }
     }
 }

@@ -102,6 +102,12 @@ impl Controller for SpeedYawController {
         self.name
     }
 
+    fn prefers_averaged_heading(&self) -> bool {
+        // K_phi = 50 V/rad with the half-period delay of the average oscillates on the
+        // nonlinear model; the yaw wobble of the head is small next to the heading steps.
+        false
+    }
+
     fn telemetry(&self) -> Telemetry {
         Telemetry {
             feedforward_amplitude_v: Some(self.last_feedforward_v),
