@@ -10,7 +10,8 @@
 //! seed's one-step penalty alone lets the vehicle swim head-on into a wall it can no
 //! longer turn away from.
 //!
-//! The search reports a stall instead of looping: no admissible candidate (blocked), no
+//! The search reports a stall instead of looping: no admissible candidate (blocked), the
+//! vehicle leaving the near-goal zone again after entering it (it swam past the goal), no
 //! new closest approach to the goal for longer than one full turning circle (circling or
 //! a local minimum), or the step limit.
 
@@ -38,6 +39,12 @@ pub enum GreedyOutcome {
         /// Closest approach so far (m).
         best_distance_m: f64,
     },
+    /// The vehicle entered the near-goal zone (D < Delta L), came no closer than
+    /// `closest_m`, and left the zone again: it swam past the goal.
+    Missed {
+        /// Closest approach (m).
+        closest_m: f64,
+    },
     /// The step limit was hit.
     StepLimit(usize),
 }
@@ -59,6 +66,9 @@ impl GreedyOutcome {
                 best_distance_m,
             } => format!(
                 "stalled: no closer approach than {best_distance_m:.3} m to the goal for {window} steps (local minimum or circling)"
+            ),
+            GreedyOutcome::Missed { closest_m } => format!(
+                "swam past the goal: closest approach {closest_m:.3} m, outside the goal tolerance"
             ),
             GreedyOutcome::StepLimit(n) => format!("gave up after the step limit of {n} steps"),
         }
@@ -238,6 +248,15 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
             // this step moved away again, so the previous sample was the closest approach.
             samples.pop();
             return arrived(samples, step);
+        }
+        if d_prev < cfg.near_goal_distance_m && d_new >= cfg.near_goal_distance_m {
+            return finish(
+                samples,
+                GreedyOutcome::Missed {
+                    closest_m: best_d.min(d_prev),
+                },
+                step + 1,
+            );
         }
         d_prev = d_new;
         if d_new <= cfg.goal_tolerance_m {

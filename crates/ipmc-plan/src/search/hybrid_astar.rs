@@ -9,7 +9,7 @@
 //! `max_expansions` expansions, and says which.
 
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BinaryHeap, HashMap, HashSet};
 
 use super::dubins::dubins_paths;
 use super::greedy::advance_arc;
@@ -206,7 +206,7 @@ pub fn hybrid_astar(
         kappa: 0.0,
     }];
     let mut best_g: HashMap<(i64, i64, i64), f64> = HashMap::new();
-    let mut closed: HashMap<(i64, i64, i64), ()> = HashMap::new();
+    let mut closed: HashSet<(i64, i64, i64)> = HashSet::new();
     best_g.insert(key(&start), 0.0);
     let mut open = BinaryHeap::new();
     open.push(Open {
@@ -217,10 +217,9 @@ pub fn hybrid_astar(
     while let Some(Open { idx, .. }) = open.pop() {
         let node = nodes[idx];
         let k = key(&node.pose);
-        if closed.contains_key(&k) {
+        if !closed.insert(k) {
             continue;
         }
-        closed.insert(k, ());
         expanded += 1;
         if expanded > lat.max_expansions {
             return Err(SearchFailure::Budget {
@@ -249,7 +248,7 @@ pub fn hybrid_astar(
                 continue;
             }
             let ck = key(&p);
-            if closed.contains_key(&ck) {
+            if closed.contains(&ck) {
                 continue;
             }
             // Arc length, plus small costs for turning and for changing the turn, which
