@@ -126,6 +126,40 @@ pub fn levenberg_marquardt<E, F>(
     params: &[Param],
     n_residuals: usize,
     options: &LmOptions,
+    residual: F,
+) -> Result<FitReport, FitError>
+where
+    E: Into<BoxedError>,
+    F: FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+{
+    levenberg_marquardt_with(
+        params,
+        n_residuals,
+        options,
+        OnUnidentifiable::Fail,
+        residual,
+    )
+}
+
+/// What the statistics do with parameters the data cannot determine (a zero Jacobian
+/// column, or an exact trade-off with other parameters).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OnUnidentifiable {
+    /// Fail with [`FitError::Unidentifiable`] naming them (the default).
+    #[default]
+    Fail,
+    /// Hold them at their final values, list them in [`super::FitReport::held`] with NaN
+    /// standard errors and a warning, and analyze the others. For best-effort fits whose
+    /// sum of squares matters more than every standard error (model comparison).
+    Hold,
+}
+
+/// [`levenberg_marquardt`] with a choice of what to do with unidentifiable parameters.
+pub fn levenberg_marquardt_with<E, F>(
+    params: &[Param],
+    n_residuals: usize,
+    options: &LmOptions,
+    on_unidentifiable: OnUnidentifiable,
     mut residual: F,
 ) -> Result<FitReport, FitError>
 where
@@ -133,7 +167,7 @@ where
     F: FnMut(&[f64], &mut [f64]) -> Result<(), E>,
 {
     let min = minimize(params, n_residuals, options, &mut residual)?;
-    analyze(params, min)
+    analyze(params, min, on_unidentifiable == OnUnidentifiable::Hold)
 }
 
 /// The Levenberg-Marquardt iteration itself (see the module documentation).

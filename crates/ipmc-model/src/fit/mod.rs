@@ -12,7 +12,10 @@
 //! Nielsen's update with Moré's scaling. The [`FitReport`] carries the values, standard
 //! errors and covariance `s^2 (J^T J)^-1` with `s^2 = SSR/(n - k)`, confidence intervals
 //! (Student's t), AIC/BIC, the condition number and warnings.
-//! [`multi_start`] runs several starts (see [`grid_starts`]) and keeps the best.
+//! [`multi_start`] runs several starts (see [`grid_starts`]) and keeps the best. The
+//! `_with` variants take [`OnUnidentifiable::Hold`] to report parameters the data cannot
+//! determine (NaN standard errors, a warning) instead of failing. Build [`LmOptions`]
+//! with `..LmOptions::default()` so that new settings do not break your code.
 //!
 //! # Linear least squares
 //! [`linear_least_squares`] (any design matrix) and [`polyfit`] (ascending powers, the
@@ -42,8 +45,10 @@ mod stats;
 pub use error::{BoxedError, FitError};
 pub use jacobian::Difference;
 pub use linear::{linear_least_squares, polyfit, LinearFit, PolyFit};
-pub use lm::{levenberg_marquardt, LmOptions, Termination};
-pub use multistart::{grid_starts, multi_start, MultiStartReport, StartOutcome};
+pub use lm::{
+    levenberg_marquardt, levenberg_marquardt_with, LmOptions, OnUnidentifiable, Termination,
+};
+pub use multistart::{grid_starts, multi_start, multi_start_with, MultiStartReport, StartOutcome};
 pub use param::{Bound, Param};
 pub use report::{FitReport, SINGULAR_RCOND, WARN_CONDITION};
 pub use special::{f_survival, incomplete_beta, ln_gamma, student_t_cdf, student_t_quantile};

@@ -4,7 +4,7 @@
 //! global one cheaply.
 
 use super::error::{BoxedError, FitError};
-use super::lm::{minimize, LmOptions, Minimum};
+use super::lm::{minimize, LmOptions, Minimum, OnUnidentifiable};
 use super::param::Param;
 use super::report::{analyze, FitReport};
 
@@ -37,6 +37,29 @@ pub fn multi_start<E, F>(
     n_residuals: usize,
     starts: &[Vec<f64>],
     options: &LmOptions,
+    residual: F,
+) -> Result<MultiStartReport, FitError>
+where
+    E: Into<BoxedError>,
+    F: FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+{
+    multi_start_with(
+        params,
+        n_residuals,
+        starts,
+        options,
+        OnUnidentifiable::Fail,
+        residual,
+    )
+}
+
+/// [`multi_start`] with a choice of what to do with unidentifiable parameters.
+pub fn multi_start_with<E, F>(
+    params: &[Param],
+    n_residuals: usize,
+    starts: &[Vec<f64>],
+    options: &LmOptions,
+    on_unidentifiable: OnUnidentifiable,
     mut residual: F,
 ) -> Result<MultiStartReport, FitError>
 where
@@ -91,7 +114,7 @@ where
     }
     match best {
         Some((k, min, specs)) => Ok(MultiStartReport {
-            best: analyze(&specs, min)?,
+            best: analyze(&specs, min, on_unidentifiable == OnUnidentifiable::Hold)?,
             best_start: k,
             attempts,
         }),

@@ -50,6 +50,9 @@ pub struct FitReport {
     pub evaluations: usize,
     /// Why the minimization stopped.
     pub termination: Termination,
+    /// Names of parameters held because the data do not determine them (only with
+    /// [`super::OnUnidentifiable::Hold`]); NaN standard errors like `at_bound`.
+    pub held: Vec<String>,
     /// Names of interval-bounded parameters that ended at a bound. They are held there
     /// for the statistics: their standard errors are NaN and their covariance rows NaN.
     pub at_bound: Vec<String>,
@@ -134,7 +137,7 @@ impl FitReport {
 }
 
 /// Computes the statistics of a minimum (see the module documentation).
-pub(crate) fn analyze(params: &[Param], min: Minimum) -> Result<FitReport, FitError> {
+pub(crate) fn analyze(params: &[Param], min: Minimum, hold: bool) -> Result<FitReport, FitError> {
     let n = params.len();
     let m = min.residuals.len();
     let names: Vec<String> = params.iter().map(|s| s.name.clone()).collect();
@@ -154,7 +157,8 @@ pub(crate) fn analyze(params: &[Param], min: Minimum) -> Result<FitReport, FitEr
     }
     // Parameters pinned at a bound are held there (an active constraint): the
     // covariance is that of the others.
-    let free: Vec<usize> = (0..n).filter(|&j| !params[j].at_bound(min.p[j])).collect();
+    let mut free: Vec<usize> = (0..n).filter(|&j| !params[j].at_bound(min.p[j])).collect();
+    let mut held: Vec<String> = Vec::new();
     let at_bound: Vec<String> = (0..n)
         .filter(|&j| params[j].at_bound(min.p[j]))
         .map(|j| names[j].clone())
@@ -162,19 +166,28 @@ pub(crate) fn analyze(params: &[Param], min: Minimum) -> Result<FitReport, FitEr
     let ssr = 2.0 * min.cost;
     let s2 = ssr / (m - n) as f64;
     let mut covariance = DMat::from_element(n, n, f64::NAN);
-    let condition = if free.is_empty() {
-        f64::NAN
-    } else {
+    let condition = loop {
+        if free.is_empty() {
+            break f64::NAN;
+        }
         let jf = DMat::from_fn(m, free.len(), |i, k| jx[(i, free[k])]);
         let free_names: Vec<String> = free.iter().map(|&j| names[j].clone()).collect();
-        let (cov_unit, condition) =
-            inverse_normal_matrix(&jf, &free_names, UnidentifiableHint::Nonlinear)?;
-        for (a, &i) in free.iter().enumerate() {
-            for (b, &j) in free.iter().enumerate() {
-                covariance[(i, j)] = cov_unit[(a, b)] * s2;
+        match inverse_normal_matrix(&jf, &free_names, UnidentifiableHint::Nonlinear) {
+            Ok((cov_unit, condition)) => {
+                for (a, &i) in free.iter().enumerate() {
+                    for (b, &j) in free.iter().enumerate() {
+                        covariance[(i, j)] = cov_unit[(a, b)] * s2;
+                    }
+                }
+                break condition;
             }
+            // Holding the named parameters leaves a smaller problem to analyze.
+            Err(FitError::Unidentifiable { names: bad, .. }) if hold && !bad.is_empty() => {
+                free.retain(|&j| !bad.contains(&names[j]));
+                held.extend(bad);
+            }
+            Err(e) => return Err(e),
         }
-        condition
     };
     let std_errors: Vec<f64> = (0..n)
         .map(|i| {
@@ -188,6 +201,11 @@ pub(crate) fn analyze(params: &[Param], min: Minimum) -> Result<FitReport, FitEr
         .collect();
 
     let mut warnings = Vec::new();
+    for name in &held {
+        warnings.push(format!(
+            "the data do not determine `{name}`: it is held at its final value and has no standard error"
+        ));
+    }
     for name in &at_bound {
         let j = names.iter().position(|x| x == name).unwrap_or(0);
         warnings.push(format!(
@@ -223,6 +241,7 @@ pub(crate) fn analyze(params: &[Param], min: Minimum) -> Result<FitReport, FitEr
         iterations: min.iterations,
         evaluations: min.evaluations,
         termination: min.termination,
+        held,
         at_bound,
         warnings,
     })

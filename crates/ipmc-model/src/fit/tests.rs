@@ -136,6 +136,32 @@ fn a_product_of_two_parameters_is_reported_unidentifiable() {
 }
 
 #[test]
+fn unidentifiable_parameters_can_be_held_instead() {
+    let x: Vec<f64> = (0..10).map(|k| k as f64).collect();
+    let params = [
+        Param::positive("gain_a", 1.0),
+        Param::positive("gain_b", 1.0),
+        Param::free("offset", 0.0),
+    ];
+    let fit = levenberg_marquardt_with(
+        &params,
+        x.len(),
+        &LmOptions::default(),
+        OnUnidentifiable::Hold,
+        |p, r| {
+            for i in 0..x.len() {
+                r[i] = 3.0 * x[i] + 1.0 + 0.01 * (i as f64).sin() - (p[0] * p[1] * x[i] + p[2]);
+            }
+            Ok::<(), Infallible>(())
+        },
+    )
+    .unwrap();
+    assert_eq!(fit.held, ["gain_a", "gain_b"]);
+    assert!((fit.values[0] * fit.values[1] - 3.0).abs() < 0.01);
+    assert!(fit.std_errors[0].is_nan() && fit.std_errors[2] > 0.0);
+}
+
+#[test]
 fn a_parameter_without_effect_is_named() {
     let params = [Param::free("used", 0.0), Param::free("unused", 0.0)];
     let err = levenberg_marquardt(&params, 5, &LmOptions::default(), |p, r| {

@@ -25,8 +25,8 @@ use super::estimate::Estimate;
 use crate::electro::simulate_strip;
 use crate::error::ModelError;
 use crate::fit::{
-    f_test_nested, fit_percent, linear_least_squares, multi_start, FTest, FitError, FitReport,
-    LmOptions, Param,
+    f_test_nested, fit_percent, linear_least_squares, multi_start_with, FTest, FitError, FitReport,
+    LmOptions, OnUnidentifiable, Param,
 };
 use crate::math::DMat;
 use crate::params::ElectricalParams;
@@ -385,13 +385,23 @@ pub fn identify_moment(
                 .map(|k| x[0] * (y0[k] + tau2 * y1[k]) + off)
                 .collect())
         };
-        let ms = multi_start(&params, n, &starts, &LmOptions::default(), |x, r| {
-            let m = model_u(x)?;
-            for k in 0..n {
-                r[k] = u[k] - m[k];
-            }
-            Ok::<(), ModelError>(())
-        })?;
+        // Hold what the data cannot determine: the comparison of the two models needs
+        // both sums of squares even when, say, eq 2.3's tau_u runs below the sample
+        // interval on a strongly relaxing strip.
+        let ms = multi_start_with(
+            &params,
+            n,
+            &starts,
+            &LmOptions::default(),
+            OnUnidentifiable::Hold,
+            |x, r| {
+                let m = model_u(x)?;
+                for k in 0..n {
+                    r[k] = u[k] - m[k];
+                }
+                Ok::<(), ModelError>(())
+            },
+        )?;
         let rep = ms.best;
         let fitted = model_u(&rep.values)?;
         let tau2 = if relax { rep.values[2] } else { 0.0 };
