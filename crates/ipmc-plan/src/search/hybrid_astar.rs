@@ -3,8 +3,9 @@
 //! Dubins "analytic shot" that lands exactly on the goal pose.
 //!
 //! Heuristic: the larger of the obstacle-free Dubins length and an obstacle-aware grid
-//! distance from the goal (8-connected Dijkstra over the cells whose centres are free in
-//! the grown world), so dead ends are recognized early. The search is bounded: it stops
+//! distance from the goal (8-connected Dijkstra over the cells not wholly inside the grown
+//! obstacles: centre and corners blocked), so dead ends and enclosed goals are recognized
+//! early. The search is bounded: it stops
 //! when the open list is empty (the goal is unreachable at this resolution) or after
 //! `max_expansions` expansions, and says which.
 
@@ -93,8 +94,23 @@ impl GridHeuristic {
         let center = |i: usize, j: usize| {
             origin + Vec2::new((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell)
         };
+        // A cell counts as blocked when its centre and its four corners are all inside the
+        // grown obstacles (or outside the free box): a centre of mass close to an obstacle
+        // keeps a finite heuristic, while walls thicker than a cell stay closed.
+        let half = 0.5 * cell;
         let free: Vec<bool> = (0..nx * ny)
-            .map(|k| !world.point_blocked(center(k % nx, k / nx)))
+            .map(|k| {
+                let c = center(k % nx, k / nx);
+                ![
+                    c,
+                    c + Vec2::new(-half, -half),
+                    c + Vec2::new(half, -half),
+                    c + Vec2::new(half, half),
+                    c + Vec2::new(-half, half),
+                ]
+                .iter()
+                .all(|&p| world.point_blocked(p))
+            })
             .collect();
         let mut dist = vec![f64::INFINITY; nx * ny];
         let goal = world.problem.goal.com();
@@ -148,15 +164,22 @@ impl GridHeuristic {
     }
 
     fn at(&self, p: Vec2) -> f64 {
-        let i = ((p.x - self.origin.x) / self.cell).floor();
-        let j = ((p.y - self.origin.y) / self.cell).floor();
-        if i < 0.0 || j < 0.0 || i >= self.nx as f64 || j >= self.ny as f64 {
-            return f64::INFINITY;
+        let i = ((p.x - self.origin.x) / self.cell).floor() as i64;
+        let j = ((p.y - self.origin.y) / self.cell).floor() as i64;
+        // The smallest distance over the cell and its eight neighbours, less the largest
+        // distance from p to a neighbour's centre: close to a lower bound, and finite for
+        // a point next to (not only inside) a connected cell.
+        let mut best = f64::INFINITY;
+        for dj in -1..=1 {
+            for di in -1..=1 {
+                let (a, b) = (i + di, j + dj);
+                if a < 0 || b < 0 || a >= self.nx as i64 || b >= self.ny as i64 {
+                    continue;
+                }
+                best = best.min(self.dist[b as usize * self.nx + a as usize]);
+            }
         }
-        let d = self.dist[j as usize * self.nx + i as usize];
-        // Cell centres are up to half a diagonal from p: subtract it so the grid distance
-        // stays close to a lower bound.
-        (d - self.cell * std::f64::consts::FRAC_1_SQRT_2).max(0.0)
+        (best - 1.5 * self.cell * std::f64::consts::SQRT_2).max(0.0)
     }
 }
 
