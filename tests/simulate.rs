@@ -142,6 +142,50 @@ fn bad_overrides_and_missing_files_fail_cleanly() {
     assert_contains(&String::from_utf8_lossy(&out.stderr), "key.path=value");
     let out = run(ipmc().args(["simulate", "does-not-exist.yaml"]), false);
     assert_contains(&String::from_utf8_lossy(&out.stderr), "does-not-exist.yaml");
-    let out = run(ipmc().args(["simulate", "--duration", "-3"]), false);
+    let out = run(ipmc().args(["simulate", "--duration=-3"]), false);
     assert_contains(&String::from_utf8_lossy(&out.stderr), "--duration");
+}
+
+#[test]
+fn mcap_log_has_foxglove_channels_and_one_message_per_sample() {
+    let dir = temp_dir("sim-mcap");
+    let path = dir.join("run.mcap");
+    run(
+        ipmc()
+            .args(["simulate", "--duration", "2", "--set", "output.sample_rate_hz=10", "--mcap"])
+            .arg(&path),
+        true,
+    );
+    let bytes = std::fs::read(&path).expect("mcap written");
+    let summary = mcap::Summary::read(&bytes)
+        .expect("valid mcap")
+        .expect("a finished file has a summary");
+    let mut topics: Vec<(String, String, String)> = summary
+        .channels
+        .values()
+        .map(|c| {
+            let schema = c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
+            (c.topic.clone(), schema, c.message_encoding.clone())
+        })
+        .collect();
+    topics.sort();
+    let names: Vec<String> = topics.iter().map(|t| format!("{} {} {}", t.0, t.1, t.2)).collect();
+    assert_eq_lines(
+        "/fin/shape foxglove.SceneUpdate json\n/tf foxglove.FrameTransform json\n/vehicle/pose foxglove.PoseInFrame json\n/vehicle/state ipmc.vehicle.state json",
+        &names.join("\n"),
+    );
+    // 2 s at 10 Hz with both ends: 21 samples on each of the four topics.
+    let stats = summary.stats.expect("statistics record");
+    assert_eq!(stats.message_count, 4 * 21);
+    let mut count = 0;
+    for msg in mcap::MessageStream::new(&bytes).expect("stream") {
+        let msg = msg.expect("message");
+        assert_eq!(msg.log_time, msg.publish_time);
+        let v: serde_json::Value = serde_json::from_slice(&msg.data).expect("json");
+        if msg.channel.topic == "/vehicle/pose" {
+            assert!(v["pose"]["position"]["x"].is_number());
+            count += 1;
+        }
+    }
+    assert_eq!(count, 21);
 }

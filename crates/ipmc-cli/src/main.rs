@@ -1,7 +1,9 @@
 //! `ipmc`: simulate, control, plan, drive and diagnose IPMC-propelled underwater vehicles.
 //!
 //! Each verb lives in its own module under `commands/`; this file only parses the command
-//! line, installs the Ctrl-C handler and turns errors into a message and an exit code.
+//! line and turns errors into a message and an exit code (130 after Ctrl-C, 2 otherwise).
+//! Long-running verbs install the Ctrl-C handler of `shutdown` themselves, so they can
+//! flush their logs before exiting.
 
 mod commands;
 mod mcap_log;
@@ -65,11 +67,16 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
+            let interrupted = err.chain().any(|c| c.downcast_ref::<shutdown::Interrupted>().is_some());
             eprintln!("error: {err}");
             for cause in err.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
-            ExitCode::from(2)
+            if interrupted {
+                ExitCode::from(shutdown::EXIT_INTERRUPTED)
+            } else {
+                ExitCode::from(2)
+            }
         }
     }
 }

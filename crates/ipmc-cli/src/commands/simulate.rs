@@ -11,7 +11,10 @@ use anyhow::Context;
 use ipmc_model::sim::{Simulator, Summary};
 use ipmc_model::{ModelKind, Sample, VoltageSource};
 
+use crate::mcap_log::{LogLevel, McapLog};
+use crate::progress::Progress;
 use crate::scenario::{self, Scenario};
+use crate::shutdown;
 use crate::table::TableWriter;
 
 /// Options of `ipmc simulate`.
@@ -116,6 +119,43 @@ fn cantilever_row(s: &Sample) -> Vec<f64> {
     r
 }
 
+/// Writes one sample to the MCAP log: the head pose, the fin as a line strip in the world
+/// frame, and the scalar series.
+fn log_mcap(log: &mut McapLog, kind: ModelKind, s: &Sample) -> anyhow::Result<()> {
+    if kind == ModelKind::Vehicle {
+        log.pose("/vehicle/pose", s.t_s, s.x_m, s.y_m, s.heading_rad)?;
+        log.frame_transform(
+            "/tf",
+            s.t_s,
+            "world",
+            "vehicle",
+            s.x_m,
+            s.y_m,
+            s.heading_rad,
+        )?;
+    }
+    let fin: Vec<(f64, f64)> = s.nodes.iter().map(|p| (p.x, p.y)).collect();
+    log.line_strip("/fin/shape", s.t_s, "world", &fin)?;
+    log.scalars(
+        "/vehicle/state",
+        s.t_s,
+        &[
+            ("x_m", s.x_m),
+            ("y_m", s.y_m),
+            ("heading_rad", s.heading_rad),
+            ("speed_mps", s.speed_mps),
+            ("yaw_rate_rad_s", s.yaw_rate_rad_s),
+            ("voltage_v", s.voltage_v),
+            ("current_a", s.current_a),
+            ("moment_nm", s.moment_nm),
+            ("tip_x_m", s.tip.x),
+            ("tip_y_m", s.tip.y),
+            ("tip_body_y_m", s.tip_body.y),
+        ],
+    )?;
+    Ok(())
+}
+
 /// Runs `ipmc simulate`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut sc = scenario::load(args.scenario.as_deref(), &args.sets)?;
@@ -146,6 +186,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ),
         None => None,
     };
+    let mut mcap = match &args.mcap {
+        Some(p) => {
+            let mut log = McapLog::create(p)?;
+            log.metadata(
+                "scenario",
+                &[("name", sc.name().as_str()), ("source", sc.source.as_str())],
+            )?;
+            Some(log)
+        }
+        None => None,
+    };
+    shutdown::install();
     let input: Arc<dyn VoltageSource> = match &sc.file.segments {
         Some(segs) => Arc::new(segs.clone()),
         None => Arc::new(sc.file.input.clone()),
@@ -160,9 +212,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut t = 0.0;
     // Advance in one-second chunks so long runs can report progress and stop cleanly.
     let mut outcome: anyhow::Result<()> = Ok(());
+    let progress = Progress::new(duration.ceil() as u64, "simulating (s)");
     while t < duration {
+        if shutdown::requested() {
+            outcome = Err(anyhow::Error::new(shutdown::Interrupted).context(format!(
+                "stopped at t = {:.3} s; the samples so far were written",
+                sim.t_s()
+            )));
+            break;
+        }
         let next = (t + 1.0).min(duration);
         let res = sim.advance_sampled(next, Some(rate), &mut |s| {
+            if let Some(log) = mcap.as_mut() {
+                if let Err(e) = log_mcap(log, kind, s) {
+                    write_err.get_or_insert(e);
+                }
+            }
             if let Some(w) = csv.as_mut() {
                 let row = match kind {
                     ModelKind::Vehicle => vehicle_row(s),
@@ -174,7 +239,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
             samples.push(s.clone());
         });
+        progress.set_position(next.ceil() as u64);
         if let Err(e) = res {
+            if let Some(log) = mcap.as_mut() {
+                let _ = log.log(sim.t_s(), LogLevel::Error, &e.to_string());
+            }
             outcome = Err(anyhow::Error::new(e).context(format!(
                 "the simulation of {} failed; the samples up to t = {:.3} s were written",
                 sc.name(),
@@ -188,11 +257,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         t = next;
     }
+    progress.finish();
     let wall = started.elapsed();
-    if let Some(w) = csv {
-        w.finish()?;
-    }
+    // Flush and finalize the logs on every path, including errors and Ctrl-C.
+    let csv_result = csv.map(|w| w.finish());
+    let mcap_result = mcap.as_mut().map(|m| m.finish());
     outcome?;
+    if let Some(r) = csv_result {
+        r?;
+    }
+    if let Some(r) = mcap_result {
+        r?;
+    }
     let summary = Summary::from_samples(&samples, frequency_hz, wall, sim.stats());
     print_summary(&sc, &summary, &args, &samples);
     if let Some(p) = &args.svg {
