@@ -185,6 +185,24 @@ impl Firmware {
         self.waveform = waveform;
     }
 
+    /// The configuration.
+    pub fn config(&self) -> &FirmwareConfig {
+        &self.config
+    }
+
+    /// The target voltage at `t_s` before the PWM: the current waveform at the phase
+    /// accumulator's value, saturated at the output limit and the supply.
+    pub fn ideal_output_v(&self, t_s: f64) -> f64 {
+        if self.waveform.is_off() {
+            return 0.0;
+        }
+        let cycles = self.cycles_at(t_s.max(self.phase_ref_t_s));
+        let v = self.waveform.bias_v()
+            + self.waveform.amplitude_v() * (2.0 * std::f64::consts::PI * cycles).sin();
+        let limit = self.config.max_output_v.min(self.supply_v);
+        v.clamp(-limit, limit)
+    }
+
     /// The averaged fin voltage at `t_s` (the PWM staircase of the current waveform).
     pub fn output_v(&self, t_s: f64) -> f64 {
         if self.waveform.is_off() {

@@ -129,6 +129,13 @@ impl SerialTransport {
         t
     }
 
+    /// How long one write may wait for the port; a write that cannot finish in time loses its
+    /// bytes and reports [`LinkError::Io`] (an emulator whose peer is not reading should not
+    /// stall on it).
+    pub fn set_write_timeout(&mut self, timeout: Duration) {
+        self.write_timeout = timeout;
+    }
+
     fn disconnected(&self, err: &io::Error) -> LinkError {
         LinkError::Disconnected {
             port: self.name.clone(),
