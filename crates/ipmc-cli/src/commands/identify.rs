@@ -16,6 +16,8 @@ mod drag;
 mod electrical;
 mod hydro;
 mod moment;
+#[path = "../identify_plant.rs"]
+mod plant;
 
 use std::process::ExitCode;
 
@@ -47,6 +49,8 @@ pub enum Command {
     Drag(drag::Args),
     /// The fin's C_D, C_L polynomials (eq 4.17-4.18) and C_t, C_n (eq 4.19) from a table (angle_rad, cd, cl).
     Hydro(hydro::Args),
+    /// The linear plant G(s) of ch 6.1 (G11, G12, G22) from step experiments on the model.
+    Plant(plant::Args),
 }
 
 /// Runs `ipmc identify`.
@@ -56,5 +60,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Command::Moment(a) => moment::run(a),
         Command::Drag(a) => drag::run(a),
         Command::Hydro(a) => hydro::run(a),
+        Command::Plant(a) => plant::run(a),
     }
 }

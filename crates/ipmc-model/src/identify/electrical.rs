@@ -388,3 +388,48 @@ mod tests {
         assert!(e.to_string().contains("sign of the current"), "{e}");
     }
 }
+
+/// The long validation (run with `cargo test -p ipmc-model --release -- --ignored
+/// full_table_3_3_chirp --nocapture`): the chirp of Table 3.3 over its full T = 1000 s at
+/// 1 kHz (one million samples, amplitude 0.75 V), 1 % noise and a 5 mA offset.
+#[cfg(test)]
+mod validation {
+    use super::*;
+    use crate::identify::synth::{chirp_table_3_3, Rng};
+
+    #[test]
+    #[ignore]
+    fn full_table_3_3_chirp() {
+        let p = ElectricalParams::table_3_2_3_4();
+        let (t, v) = chirp_table_3_3(0.75, 1000.0, 1e-3);
+        let i = simulate_strip(&p, &t, &v).unwrap().current_a;
+        let peak = i.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let mut rng = Rng::new(3);
+        let i: Vec<f64> = i
+            .iter()
+            .map(|x| x + 5e-3 + 0.01 * peak * rng.normal())
+            .collect();
+        let started = std::time::Instant::now();
+        let fit = identify_electrical(&t, &v, &i, &ElectricalOptions::default()).unwrap();
+        for e in fit.estimates() {
+            println!("{:<18} {:.6e} +- {:.3e}", e.name, e.value, e.std_error);
+        }
+        println!(
+            "fit {:.2} %, {:.1} s",
+            fit.fit_percent,
+            started.elapsed().as_secs_f64()
+        );
+        for (est, truth) in [
+            (&fit.r2_ohm, 78.0),
+            (&fit.capacitance_f, 1.382e-2),
+            (&fit.tau_q_s, 0.0106),
+        ] {
+            assert!(
+                (est.value - truth).abs() < 0.01 * truth,
+                "{}: {}",
+                est.name,
+                est.value
+            );
+        }
+    }
+}

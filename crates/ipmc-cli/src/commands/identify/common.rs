@@ -85,6 +85,8 @@ pub fn estimate_table(estimates: &[Estimate]) -> String {
         let rel = e.relative_error_percent();
         let rel = if e.std_error.is_nan() {
             "at bound".to_string()
+        } else if rel.is_finite() && rel > 9999.0 {
+            ">9999 %".to_string()
         } else if rel.is_finite() {
             format!("{rel:.2} %")
         } else {

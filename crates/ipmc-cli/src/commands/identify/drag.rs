@@ -184,7 +184,7 @@ fn plot(fit: &DragFit, v: &[f64], f: &[f64], options: &DragOptions) -> Figure {
     let speeds: Vec<f64> = v.iter().map(|x| x.abs()).collect();
     let forces: Vec<f64> = v.iter().zip(f).map(|(x, y)| y * x.signum()).collect();
     Figure::new(&format!(
-        "ipmc identify drag: C_dh(V) of degree {}, fit {:.1} %",
+        "drag: C_dh(V) of degree {}, fit {:.1} %",
         fit.degree(),
         fit.force_fit.fit_percent
     ))

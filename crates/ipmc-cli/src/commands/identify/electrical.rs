@@ -128,7 +128,7 @@ pub fn plot(fit: &ElectricalFit, t: &[f64], v: &[f64], i: &[f64]) -> Figure {
         .map(|(a, b)| a - b)
         .collect();
     Figure::new(&format!(
-        "ipmc identify electrical: R1 = {:.4} ohm, R2 = {:.4} ohm, C = {:.4e} F, fit {:.1} %",
+        "electrical: R1 = {:.4} ohm, R2 = {:.4} ohm, C = {:.4e} F, fit {:.1} %",
         fit.r1_ohm.value, fit.r2_ohm.value, fit.capacitance_f.value, fit.fit_percent
     ))
     .with(

@@ -136,7 +136,7 @@ fn plot(fit: &HydroFit, a: &[f64], cd: &[f64], cl: &[f64]) -> Figure {
     let col = |f: fn(&ipmc_model::identify::CoefficientPoint) -> f64| -> Vec<f64> {
         fit.curves.iter().map(f).collect()
     };
-    Figure::new("ipmc identify hydro: fin force coefficients")
+    Figure::new("hydro: fin force coefficients")
         .with(
             Plot::new(
                 "C_D and C_L (eq 4.17-4.18)",

@@ -223,7 +223,7 @@ fn plot(fit: &MomentFit, t: &[f64], v: &[f64], f: &[f64]) -> Figure {
         ));
     }
     Figure::new(&format!(
-        "ipmc identify moment: {} chosen, K_u = {:.4e} N m/C, tau_u = {:.4} s",
+        "moment: {} chosen, K_u = {:.4e} N m/C, tau_u = {:.4} s",
         chosen.model.label(),
         chosen.k_u_nm_per_c.value,
         chosen.tau_u_s.value
