@@ -52,6 +52,14 @@ pub fn simulate_strip(
     }
     params.validate("electrical")?;
     let e = ElementElectro::new(params, 1.0, 1.0);
+    if ![e.a0, e.a1, e.b0, e.b1].iter().all(|c| c.is_finite()) {
+        // Time constants so small that 1/(tau_Q tau_u) overflows: the matrix exponential
+        // below would never return.
+        return Err(ModelError::InvalidInput(format!(
+            "the electrical time constants tau_q_s = {} and tau_u_s = {} are too small to simulate",
+            params.tau_q_s, params.tau_u_s
+        )));
+    }
     // Augmented state [z1, z2, v, dv/dt] with dv/dt constant over an interval.
     let a = Matrix4::new(
         0.0, 1.0, 0.0, 0.0, //

@@ -57,7 +57,7 @@ impl VoltageSource for Vec<InputConfig> {
     }
 
     fn frequency_hz(&self) -> Option<f64> {
-        self.iter().find_map(|s| VoltageSource::frequency_hz(s))
+        self.iter().find_map(VoltageSource::frequency_hz)
     }
 }
 
