@@ -16,7 +16,7 @@ mod drag;
 mod electrical;
 mod hydro;
 mod moment;
-#[path = "../identify_plant.rs"]
+#[path = "identify_plant.rs"]
 mod plant;
 
 use std::process::ExitCode;

@@ -3,8 +3,10 @@
 
 mod config;
 mod controller;
+mod fit;
 mod steady_amplitude;
 
 pub use config::{HeadingResponse, PiConfig, ProportionalConfig, SpeedYawGains};
 pub use controller::SpeedYawController;
+pub use fit::{fit_steady_amplitude, SteadyAmplitudeFit};
 pub use steady_amplitude::SteadyAmplitudeConfig;
