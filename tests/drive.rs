@@ -639,3 +639,45 @@ fn help_documents_the_live_command_syntax() {
     assert_contains(&stdout(&out), "--pty");
     assert_contains(&stdout(&out), "8-bit PWM");
 }
+
+#[test]
+fn a_replayed_pose_file_is_followed_and_its_end_stops_the_vehicle() {
+    let dir = temp_dir("drive-replay");
+    // Two seconds of a tracker at 3 frames/s, then nothing.
+    let mut poses = String::from("# tracker export\nt_s,x_m,y_m,heading_rad\n");
+    for k in 0..7 {
+        let t = 10.0 + k as f64 / 3.0;
+        poses.push_str(&format!("{t},{},0.0,0.0\n", 0.005 * (t - 10.0)));
+    }
+    std::fs::write(dir.join("poses.csv"), poses).unwrap();
+    let emu = Emulator::start(&dir, &["--duration", "6"]);
+    let scen = scenario(&dir, 3.0, 0.0, 30.0);
+    let out = run(
+        ipmc()
+            .current_dir(&dir)
+            .arg("drive")
+            .arg(&scen)
+            .args([
+                "--port",
+                &emu.pty,
+                "--pose",
+                "csv:poses.csv",
+                "--pose-timeout",
+                "1",
+            ])
+            .args(["--out", "drive.csv", "--no-stdin", "--quiet"])
+            .stdin(Stdio::null()),
+        false,
+    );
+    assert_eq!(out.status.code(), Some(1));
+    assert_contains(&stdout(&out), "(pose_timeout)");
+    emu.finish();
+    let rows = csv_rows(&dir.join("drive.csv"));
+    let replayed = events(&rows, "pose");
+    assert_eq!(replayed.len(), 7);
+    // The replay keeps the file's spacing: 2 s from the first pose to the last.
+    let span = num(replayed[6], "t_s") - num(replayed[0], "t_s");
+    assert!((span - 2.0).abs() < 0.1, "{span}");
+    // 5 mm/s along x, as the file says.
+    assert!((num(replayed[6], "speed_mps") - 0.005).abs() < 1e-9);
+}
