@@ -681,3 +681,53 @@ fn a_replayed_pose_file_is_followed_and_its_end_stops_the_vehicle() {
     // 5 mm/s along x, as the file says.
     assert!((num(replayed[6], "speed_mps") - 0.005).abs() < 1e-9);
 }
+
+/// The full vehicle model of `ipmc-model` behind the emulator. Ignored by default: it needs a
+/// machine that integrates the model in real time (run it with
+/// `cargo test -p ipmc-cli --test tests drive_against_the_model -- --ignored`).
+#[test]
+#[ignore]
+fn drive_against_the_model_vehicle() {
+    let dir = temp_dir("drive-model");
+    let pose_port = free_udp_port();
+    let mut child = ipmc()
+        .args([
+            "emulate",
+            "--pty",
+            "--physics",
+            "model",
+            "--duration",
+            "10",
+            "--out",
+            "vehicle.csv",
+        ])
+        .args(["--pose-udp", &format!("127.0.0.1:{pose_port}")])
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn ipmc emulate");
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let first = lines.next().expect("PTY line").expect("PTY line");
+    let pty = first.strip_prefix("PTY ").expect("PTY line").to_string();
+    let scen = scenario(&dir, 4.0, 0.0, 8.0);
+    let mut cmd = drive_cmd(&dir, &scen, &pty, pose_port);
+    // The model publishes poses from its own thread; give it slack on a loaded machine.
+    cmd.args(["--pose-timeout", "5"]);
+    let out = run(&mut cmd, true);
+    assert_contains(&stdout(&out), "(completed)");
+    let status = child.wait().expect("emulator");
+    assert!(status.success());
+    let table = ipmc_table(&dir.join("vehicle.csv"));
+    let last = table.last().unwrap();
+    let moved = (last[1].powi(2) + last[2].powi(2)).sqrt();
+    assert!(
+        moved > 0.002,
+        "the model vehicle moved only {moved} m in 8 s at 4 V"
+    );
+    // The model kept up with real time: the state log has a row every 50 ms or so.
+    let rows_per_s = table.len() as f64 / last[0];
+    assert!(rows_per_s > 15.0, "{rows_per_s} rows/s");
+    check_mcap(&dir.join("drive.mcap"), "completed");
+}

@@ -43,9 +43,9 @@ use crate::mcap_log::LogLevel as Level;
 const AFTER_HELP: &str = "\
 Examples:
   ipmc emulate --pty --pose-udp 127.0.0.1:5005          # in one terminal: prints PTY /dev/pts/N
-  ipmc drive scenarios/vehicle-4v.yaml --port /dev/pts/N --pose udp:127.0.0.1:5005 --mcap run.mcap --out run.csv
+  ipmc drive scenarios/vehicle-4v.yaml --port /dev/pts/N --pose udp:5005 --mcap run.mcap
   ipmc drive scenarios/heading-bias.yaml --port /dev/ttyUSB0 --api 2 --dest 0013A20041510C0E
-  ipmc drive scenarios/vehicle-4v.yaml --port /dev/ttyUSB0 --pose csv:tracker.csv --duration 20
+  ipmc drive scenarios/vehicle-4v.yaml --port /dev/ttyUSB0 --pose csv:tracker.csv --out run.csv
 
 Live commands on standard input (one per line):
   a 3.0          set the amplitude, V         b -0.5        set the bias, V
