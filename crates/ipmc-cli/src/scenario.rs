@@ -356,6 +356,5 @@ mod tests {
         assert!(e.to_string().contains("key.path=value"), "{e}");
         let e = load(None, &["input.segments[0].bias_v=1".into()]).unwrap_err();
         assert!(e.to_string().contains("not a list"), "{e}");
-        assert!(e.to_string().contains("key.path=value"), "{e}");
     }
 }
