@@ -29,7 +29,10 @@ fuzz_target!(|data: &[u8]| {
         frames.extend(d.flush_partial());
         let s = d.stats();
         assert_eq!(s.bytes_in, bytes.len() as u64);
-        assert_eq!(s.bytes_in_frames + s.bytes_discarded + d.buffered() as u64, s.bytes_in);
+        assert_eq!(
+            s.bytes_in_frames + s.bytes_discarded + d.buffered() as u64,
+            s.bytes_in
+        );
         assert_eq!(d.buffered(), 0);
         for f in frames {
             let wire = encode_frame(&f, mode).expect("a decoded frame fits the length field");
