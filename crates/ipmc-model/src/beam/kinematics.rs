@@ -63,6 +63,51 @@ pub struct PointKinematics {
     pub convective_accel: Vec2,
 }
 
+/// A quadrature point with its Jacobian in compact form. With `i` the point's element,
+/// `p_(i-1)` its first node and [`ChainFrame`] the chain at that node, the Jacobian column
+/// of coordinate `k` is
+///
+/// - `node_jac[k] + perp(lever)` for the columns that turn the element's frame
+///   (`angle_cols`: the heading and the node-2 slopes of the elements before),
+/// - `node_jac[k]` for the other columns before the element's own,
+/// - `d_v` and `d_phi` for the element's own `v_i2` and `phi_i2`,
+/// - zero for the columns of the elements after it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainPoint {
+    /// Position, velocity, tangent and velocity-product acceleration of the point.
+    pub kin: PointKinematics,
+    /// The point relative to the element's first node, `r - p_(i-1)`, m.
+    pub lever: Vec2,
+    /// `d r / d v_i2`.
+    pub d_v: Vec2,
+    /// `d r / d phi_i2`.
+    pub d_phi: Vec2,
+}
+
+/// The chain at the first node of an element, shared by the element's points.
+#[derive(Debug, Clone, Copy)]
+pub struct ChainFrame<'a> {
+    /// Element index (0-based).
+    pub element: usize,
+    /// `d p_(i-1) / d q_k` for the coordinates before the element's own (its length is the
+    /// index of `v_i2`).
+    pub node_jac: &'a [Vec2],
+    /// The coordinates whose rate turns the element's frame.
+    pub angle_cols: &'a [usize],
+    /// The frame's angular rate `Theta_i'`, rad/s.
+    pub omega: f64,
+}
+
+/// Receives the points of [`BeamKinematics::visit_chain`], element after element.
+pub trait ChainVisitor {
+    /// One quadrature point of the element `frame.element`.
+    fn point(&mut self, point: &ChainPoint, frame: &ChainFrame);
+    /// After the last point of an element.
+    fn element_end(&mut self, _frame: &ChainFrame) {}
+    /// Node `k` (0 = root) sits at `position`.
+    fn node(&mut self, _k: usize, _position: Vec2) {}
+}
+
 /// Per-point shape data, precomputed once.
 #[derive(Debug, Clone, Copy)]
 struct PointShape {
@@ -90,7 +135,6 @@ pub struct BeamKinematics {
     elements: Vec<HermiteElement>,
     points: Vec<Vec<PointShape>>,
     end_ns: Vec<Mat2>,
-    end_ns_rate: Vec<Mat2>,
 }
 
 impl BeamKinematics {
@@ -130,16 +174,11 @@ impl BeamKinematics {
             .iter()
             .map(|e| axial_matrix(e, e.length_m))
             .collect();
-        let end_ns_rate = elements
-            .iter()
-            .map(|e| axial_matrix_rate(e, e.length_m))
-            .collect();
         Self {
             layout,
             elements,
             points,
             end_ns,
-            end_ns_rate,
         }
     }
 
@@ -186,15 +225,76 @@ impl BeamKinematics {
         q: &[f64],
         qd: &[f64],
         scratch: &mut KinematicsScratch,
-        mut visit: impl FnMut(&PointKinematics, &[Vec2]),
-        mut nodes: Option<&mut dyn FnMut(usize, Vec2)>,
+        visit: impl FnMut(&PointKinematics, &[Vec2]),
+        nodes: Option<&mut dyn FnMut(usize, Vec2)>,
     ) {
-        let h = self.layout.head_dofs();
+        /// Expands the compact Jacobian of each point into full columns.
+        struct Expand<'a, 'b, F: FnMut(&PointKinematics, &[Vec2])> {
+            point_jac: &'a mut [Vec2],
+            visit: F,
+            nodes: Option<&'a mut (dyn FnMut(usize, Vec2) + 'b)>,
+        }
+        impl<F: FnMut(&PointKinematics, &[Vec2])> ChainVisitor for Expand<'_, '_, F> {
+            fn point(&mut self, p: &ChainPoint, chain: &ChainFrame) {
+                let prev = chain.node_jac.len();
+                self.point_jac[..prev].copy_from_slice(chain.node_jac);
+                let prl = perp(p.lever);
+                for &c in chain.angle_cols {
+                    self.point_jac[c] += prl;
+                }
+                self.point_jac[prev] = p.d_v;
+                self.point_jac[prev + 1] = p.d_phi;
+                self.point_jac[prev + 2..].fill(Vec2::zeros());
+                (self.visit)(&p.kin, self.point_jac);
+            }
+            fn node(&mut self, k: usize, position: Vec2) {
+                if let Some(f) = self.nodes.as_deref_mut() {
+                    f(k, position);
+                }
+            }
+        }
         let KinematicsScratch {
             node_jac,
             point_jac,
             angle_cols,
         } = scratch;
+        let mut expand = Expand {
+            point_jac,
+            visit,
+            nodes,
+        };
+        self.walk(q, qd, node_jac, angle_cols, &mut expand);
+    }
+
+    /// Visits every quadrature point with its kinematics and its Jacobian in the compact
+    /// form of [`ChainPoint`] and [`ChainFrame`]: `O(1)` work per point instead of one
+    /// column per coordinate, which lets the assembly of eq 4.9 sum per element.
+    pub fn visit_chain(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        scratch: &mut KinematicsScratch,
+        visitor: &mut impl ChainVisitor,
+    ) {
+        let KinematicsScratch {
+            node_jac,
+            angle_cols,
+            ..
+        } = scratch;
+        self.walk(q, qd, node_jac, angle_cols, visitor);
+    }
+
+    /// The recursion along the chain shared by [`BeamKinematics::for_each_point`] and
+    /// [`BeamKinematics::visit_chain`].
+    fn walk(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        node_jac: &mut [Vec2],
+        angle_cols: &mut Vec<usize>,
+        visitor: &mut impl ChainVisitor,
+    ) {
+        let h = self.layout.head_dofs();
         node_jac.iter_mut().for_each(|c| *c = Vec2::zeros());
         angle_cols.clear();
         // Root node: position, velocity, velocity-product acceleration, frame angle and rate.
@@ -218,9 +318,7 @@ impl BeamKinematics {
                 )
             }
         };
-        if let Some(f) = nodes.as_deref_mut() {
-            f(0, p);
-        }
+        visitor.node(0, p);
         let mut arc0 = 0.0;
         for (i, elem) in self.elements.iter().enumerate() {
             let cv = h + 2 * i;
@@ -238,32 +336,40 @@ impl BeamKinematics {
                 let dl_dphi = Vec2::new(2.0 * nsq.y, n.1);
                 (l, ld, ldd, dl_dv, dl_dphi)
             };
+            let frame = ChainFrame {
+                element: i,
+                node_jac: &node_jac[..cv],
+                angle_cols,
+                omega,
+            };
             for ps in &self.points[i] {
                 let (l, ld, ldd, dl_dv, dl_dphi) = local(ps.x_m, ps.n, &ps.ns);
                 let rl = rot * l;
                 let rld = rot * ld;
-                point_jac.copy_from_slice(node_jac);
                 let prl = perp(rl);
-                for &c in angle_cols.iter() {
-                    point_jac[c] += prl;
-                }
-                point_jac[cv] += rot * dl_dv;
-                point_jac[cp] += rot * dl_dphi;
                 let slope = Vec2::new(
                     1.0 + qi.dot(&(ps.ns_rate * qi)),
                     ps.dn.0 * qi.x + ps.dn.1 * qi.y,
                 );
-                let pk = PointKinematics {
-                    element: i,
-                    weight_m: ps.weight_m,
-                    arc_m: arc0 + ps.x_m,
-                    position: p + rl,
-                    velocity: pd + omega * prl + rld,
-                    tangent: (rot * slope).normalize(),
-                    convective_accel: pa - omega * omega * rl + 2.0 * omega * perp(rld) + rot * ldd,
+                let point = ChainPoint {
+                    kin: PointKinematics {
+                        element: i,
+                        weight_m: ps.weight_m,
+                        arc_m: arc0 + ps.x_m,
+                        position: p + rl,
+                        velocity: pd + omega * prl + rld,
+                        tangent: (rot * slope).normalize(),
+                        convective_accel: pa - omega * omega * rl
+                            + 2.0 * omega * perp(rld)
+                            + rot * ldd,
+                    },
+                    lever: rl,
+                    d_v: rot * dl_dv,
+                    d_phi: rot * dl_dphi,
                 };
-                visit(&pk, point_jac);
+                visitor.point(&point, &frame);
             }
+            visitor.element_end(&frame);
             // Advance to node i+1 (x = L_i, N = (1, 0)).
             let (l, ld, ldd, dl_dv, dl_dphi) = local(elem.length_m, (1.0, 0.0), &self.end_ns[i]);
             let rl = rot * l;
@@ -281,10 +387,7 @@ impl BeamKinematics {
             omega += qdi.y;
             angle_cols.push(cp);
             arc0 += elem.length_m;
-            if let Some(f) = nodes.as_deref_mut() {
-                f(i + 1, p);
-            }
-            let _ = &self.end_ns_rate;
+            visitor.node(i + 1, p);
         }
     }
 

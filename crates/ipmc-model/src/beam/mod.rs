@@ -12,6 +12,9 @@ mod kinematics;
 mod shape;
 mod stiffness;
 
-pub use kinematics::{BeamKinematics, KinematicsScratch, Layout, PointKinematics};
+pub use kinematics::{
+    BeamKinematics, ChainFrame, ChainPoint, ChainVisitor, KinematicsScratch, Layout,
+    PointKinematics,
+};
 pub use shape::{axial_matrix, axial_matrix_rate, HermiteElement};
 pub use stiffness::element_stiffness;

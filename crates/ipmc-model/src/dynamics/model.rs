@@ -16,7 +16,10 @@
 use std::sync::Arc;
 
 use super::{cholesky_solve_in_place, Medium, ModelConfig, ModelKind, Sample};
-use crate::beam::{element_stiffness, BeamKinematics, KinematicsScratch, Layout};
+use crate::beam::{
+    element_stiffness, BeamKinematics, ChainFrame, ChainPoint, ChainVisitor, KinematicsScratch,
+    Layout,
+};
 use crate::effects::{Effect, FinPointTerms, ForceContext, VoltageContext};
 use crate::electro::{ElectroStateSpace, ElementElectro};
 use crate::error::ModelError;
@@ -77,6 +80,9 @@ pub struct VehicleModel {
     force: Vec<f64>,
     volts: Vec<f64>,
     moments: Vec<f64>,
+    /// 1 for the columns that turn the current element's frame, 0 otherwise (scratch of
+    /// the assembly).
+    angle_flags: Vec<f64>,
 }
 
 impl VehicleModel {
@@ -158,6 +164,7 @@ impl VehicleModel {
             force: vec![0.0; dofs],
             volts: vec![0.0; n],
             moments: vec![0.0; n],
+            angle_flags: vec![0.0; dofs],
             config,
         })
     }
@@ -224,72 +231,37 @@ impl VehicleModel {
 
     /// Assembles the mass matrix into `self.mass` and the generalized force (everything but
     /// `M q''`) into `self.force`.
+    ///
+    /// The fin's share `int rho J^T J dx` and `int J^T f dx` is summed element by element
+    /// in the compact form of [`crate::beam::ChainPoint`]: the Jacobian of a point is an
+    /// element-wide part plus `perp(lever)` on the frame's angle columns plus two columns
+    /// of its own, so each point adds a fixed number of sums ([`ElementSums`]) and each
+    /// element adds its `N x N` block once, instead of `N^2` products at every quadrature
+    /// point (measured: 19 000 machine instructions per right-hand side at n = 2 before,
+    /// see `docs/solver.md`).
     fn assemble(&mut self, t_s: f64, q: &[f64], qd: &[f64], with_forces: bool) {
         let nd = self.dofs();
         self.mass.iter_mut().for_each(|m| *m = 0.0);
         self.force.iter_mut().for_each(|f| *f = 0.0);
-        let rho = self.rho_kg_m;
-        let width = self.width_m;
-        let velocity_terms = self.velocity_terms && with_forces;
-        let fin_point_effects = self.fin_point_effects;
+        let mut visitor = FinAssembly {
+            t_s,
+            rho: self.rho_kg_m,
+            width: self.width_m,
+            with_forces,
+            velocity_terms: self.velocity_terms && with_forces,
+            fin_point_effects: self.fin_point_effects,
+            water: self.water.as_ref(),
+            effects: &self.effects,
+            nd,
+            mass: &mut self.mass,
+            force: &mut self.force,
+            angle: &mut self.angle_flags,
+            sums: ElementSums::default(),
+        };
+        self.kin.visit_chain(q, qd, &mut self.scratch, &mut visitor);
         let mass = &mut self.mass;
         let force = &mut self.force;
         let water = self.water.as_ref();
-        let effects = &self.effects;
-        self.kin.for_each_point(
-            q,
-            qd,
-            &mut self.scratch,
-            |p, jac| {
-                let w = p.weight_m;
-                let mut terms = FinPointTerms::default();
-                if fin_point_effects {
-                    for e in effects {
-                        e.fin_point(t_s, p, &mut terms);
-                    }
-                }
-                let normal = perp(p.tangent);
-                let ma = terms.normal_added_mass_kg_m;
-                for a in 0..nd {
-                    let ja = jac[a];
-                    if ja.x == 0.0 && ja.y == 0.0 {
-                        continue;
-                    }
-                    let na = normal.dot(&ja);
-                    for b in a..nd {
-                        let jb = jac[b];
-                        let mut m = rho * ja.dot(&jb);
-                        if ma != 0.0 {
-                            m += ma * na * normal.dot(&jb);
-                        }
-                        mass[a * nd + b] += w * m;
-                    }
-                }
-                if !with_forces {
-                    return;
-                }
-                let mut f = terms.force_n_per_m;
-                if let Some(wt) = water {
-                    f += resistive_force(
-                        &wt.coefficients,
-                        wt.params.water_density_kg_m3,
-                        width,
-                        p.velocity,
-                        p.tangent,
-                    );
-                }
-                if velocity_terms {
-                    f -= rho * p.convective_accel;
-                    if ma != 0.0 {
-                        f -= ma * normal.dot(&p.convective_accel) * normal;
-                    }
-                }
-                for a in 0..nd {
-                    force[a] += w * jac[a].dot(&f);
-                }
-            },
-            None,
-        );
         // Symmetrize the upper triangle.
         for a in 0..nd {
             for b in 0..a {
@@ -460,6 +432,158 @@ impl VehicleModel {
             tip,
             nodes,
             tip_body,
+        }
+    }
+}
+
+/// Sums over the quadrature points of one element that the compact assembly needs. With
+/// the point's inertia weight `G = rho I + m_a n n^T` (the added mass of an effect acts
+/// along the normal `n` only), lever `d`, own columns `u = dr/dv_i2`, `g = dr/dphi_i2`
+/// and force per length `f`, every sum is `sum_p w_p (...)`.
+#[derive(Debug, Clone, Copy, Default)]
+struct ElementSums {
+    /// `G` (symmetric).
+    g0: Mat2,
+    /// `G perp(d)`.
+    g1: Vec2,
+    /// `perp(d)^T G perp(d)`.
+    g2: f64,
+    /// `G u`, `G g`.
+    gu: Vec2,
+    gg: Vec2,
+    /// `perp(d)^T G u`, `perp(d)^T G g`.
+    eu: f64,
+    eg: f64,
+    /// `u^T G u`, `u^T G g`, `g^T G g`.
+    uu: f64,
+    ug: f64,
+    gg2: f64,
+    /// `f`, `perp(d) . f`, `u . f`, `g . f`.
+    f0: Vec2,
+    f1: f64,
+    fu: f64,
+    fg: f64,
+}
+
+/// The visitor of [`VehicleModel::assemble`]: accumulates [`ElementSums`] over an
+/// element's points and adds the element's blocks of `M` (upper triangle) and of the
+/// generalized force when the element ends.
+struct FinAssembly<'a> {
+    t_s: f64,
+    rho: f64,
+    width: f64,
+    with_forces: bool,
+    velocity_terms: bool,
+    fin_point_effects: bool,
+    water: Option<&'a Water>,
+    effects: &'a [Arc<dyn Effect>],
+    nd: usize,
+    mass: &'a mut [f64],
+    force: &'a mut [f64],
+    angle: &'a mut [f64],
+    sums: ElementSums,
+}
+
+impl ChainVisitor for FinAssembly<'_> {
+    #[inline]
+    fn point(&mut self, cp: &ChainPoint, _frame: &ChainFrame) {
+        let p = &cp.kin;
+        let w = p.weight_m;
+        let mut terms = FinPointTerms::default();
+        if self.fin_point_effects {
+            for e in self.effects {
+                e.fin_point(self.t_s, p, &mut terms);
+            }
+        }
+        let normal = perp(p.tangent);
+        let ma = terms.normal_added_mass_kg_m;
+        let pd = perp(cp.lever);
+        let (u, g) = (cp.d_v, cp.d_phi);
+        let s = &mut self.sums;
+        // G x = rho x + m_a (n . x) n.
+        let gmul = |x: Vec2| -> Vec2 {
+            if ma != 0.0 {
+                self.rho * x + ma * normal.dot(&x) * normal
+            } else {
+                self.rho * x
+            }
+        };
+        let gpd = gmul(pd);
+        let gu = gmul(u);
+        let gg = gmul(g);
+        let mut g0 = Mat2::new(self.rho, 0.0, 0.0, self.rho);
+        if ma != 0.0 {
+            g0 += ma * normal * normal.transpose();
+        }
+        s.g0 += w * g0;
+        s.g1 += w * gpd;
+        s.g2 += w * pd.dot(&gpd);
+        s.gu += w * gu;
+        s.gg += w * gg;
+        s.eu += w * pd.dot(&gu);
+        s.eg += w * pd.dot(&gg);
+        s.uu += w * u.dot(&gu);
+        s.ug += w * u.dot(&gg);
+        s.gg2 += w * g.dot(&gg);
+        if !self.with_forces {
+            return;
+        }
+        let mut f = terms.force_n_per_m;
+        if let Some(wt) = self.water {
+            f += resistive_force(
+                &wt.coefficients,
+                wt.params.water_density_kg_m3,
+                self.width,
+                p.velocity,
+                p.tangent,
+            );
+        }
+        if self.velocity_terms {
+            f -= self.rho * p.convective_accel;
+            if ma != 0.0 {
+                f -= ma * normal.dot(&p.convective_accel) * normal;
+            }
+        }
+        s.f0 += w * f;
+        s.f1 += w * pd.dot(&f);
+        s.fu += w * u.dot(&f);
+        s.fg += w * g.dot(&f);
+    }
+
+    fn element_end(&mut self, frame: &ChainFrame) {
+        let s = std::mem::take(&mut self.sums);
+        let nd = self.nd;
+        let prev = frame.node_jac.len();
+        let (cv, cp) = (prev, prev + 1);
+        self.angle[..prev].fill(0.0);
+        for &c in frame.angle_cols {
+            self.angle[c] = 1.0;
+        }
+        let mass = &mut *self.mass;
+        for a in 0..prev {
+            let ja = frame.node_jac[a];
+            let sa = self.angle[a];
+            // Row a: J_a^T G = ja^T G + s_a perp(d)^T G, against the columns after it.
+            let ja_g0 = s.g0.transpose() * ja;
+            let ta = ja.dot(&s.g1);
+            for b in a..prev {
+                let jb = frame.node_jac[b];
+                let sb = self.angle[b];
+                let tb = jb.dot(&s.g1);
+                mass[a * nd + b] += ja_g0.dot(&jb) + sb * ta + sa * tb + sa * sb * s.g2;
+            }
+            mass[a * nd + cv] += ja.dot(&s.gu) + sa * s.eu;
+            mass[a * nd + cp] += ja.dot(&s.gg) + sa * s.eg;
+            if self.with_forces {
+                self.force[a] += ja.dot(&s.f0) + sa * s.f1;
+            }
+        }
+        mass[cv * nd + cv] += s.uu;
+        mass[cv * nd + cp] += s.ug;
+        mass[cp * nd + cp] += s.gg2;
+        if self.with_forces {
+            self.force[cv] += s.fu;
+            self.force[cp] += s.fg;
         }
     }
 }

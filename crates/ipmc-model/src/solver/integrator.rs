@@ -120,7 +120,13 @@ impl Integrator {
             err: vec![0.0; dim],
             dense,
             h_next: options.initial_step_s,
-            controller: PiController::new(k),
+            // The predictive controller for Rodas5P (measured on the fin, see
+            // `controller`); ROS34PW2 and Dormand-Prince keep the PI controller they were
+            // measured with.
+            controller: match options.method {
+                Method::Rosenbrock => PiController::predictive(k),
+                Method::Ros34pw2 | Method::Dopri5 => PiController::new(k),
+            },
             scheme,
             stats: SolverStats::default(),
         })
@@ -397,7 +403,7 @@ impl Integrator {
                 }
                 self.stats.steps += 1;
 
-                let mut fac = self.controller.accept(err);
+                let mut fac = self.controller.accept_step(err, h_try);
                 if let Scheme::Rosenbrock(r) = &mut self.scheme {
                     fac = r.hold_factor(fac);
                 }

@@ -28,6 +28,14 @@ use crate::{format_state, ModelError};
 /// 18..42-state fin it is re-evaluated every 7..16 steps (measured in `docs/solver.md`).
 const JACOBIAN_WORK_RATIO: usize = 3;
 
+/// Longest run of steps with a fresh Jacobian imposed after reused Jacobians kept failing.
+/// On the fin, whose Jacobian changes within a step (quadratic drag, stroke reversals
+/// every 0.25 s), a Jacobian reused for a single step is rejected in about 70% of the
+/// attempts and a rejection costs a whole step: the run grows to this length, so reuse is
+/// tried once in 64 steps (1.5% of the steps) and the work rule above stays in force for
+/// the problems where reuse pays.
+const MAX_FRESH_RUN: usize = 64;
+
 /// Why an attempted step could not produce an error estimate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum AttemptFailure {
@@ -69,6 +77,12 @@ pub(crate) struct Rosenbrock {
     /// and regrown by 10% per accepted step. `f64::INFINITY` freezes it in tests.
     jac_budget: f64,
     jac_budget_max: f64,
+    /// Accepted steps still to be taken with a fresh Jacobian at every step, after a
+    /// reused one failed.
+    fresh_steps_left: usize,
+    /// How many fresh-Jacobian steps the next failure of a reused Jacobian imposes:
+    /// doubled at each failure (up to [`MAX_FRESH_RUN`]), halved at each success.
+    fresh_run: usize,
 }
 
 impl Rosenbrock {
@@ -91,6 +105,8 @@ impl Rosenbrock {
             rhs_since_jac: 0,
             jac_budget: (JACOBIAN_WORK_RATIO * dim) as f64,
             jac_budget_max: (JACOBIAN_WORK_RATIO * dim) as f64,
+            fresh_steps_left: 0,
+            fresh_run: 1,
             tab,
         }
     }
@@ -130,6 +146,11 @@ impl Rosenbrock {
 
     /// Bookkeeping after an accepted step: the Jacobian gets one step older.
     pub(crate) fn on_accept(&mut self) {
+        if !self.jac_fresh {
+            // A reused Jacobian served: the next failure imposes a shorter fresh run.
+            self.fresh_run = (self.fresh_run / 2).max(1);
+        }
+        self.fresh_steps_left = self.fresh_steps_left.saturating_sub(1);
         self.jac_age += 1;
         self.jac_fresh = false;
         self.jac_budget = (self.jac_budget * 1.1).clamp(1.0, self.jac_budget_max);
@@ -142,16 +163,28 @@ impl Rosenbrock {
     /// before the retry, since it may be what made the step fail.
     pub(crate) fn on_reject(&mut self) {
         if !self.jac_fresh {
-            // The old Jacobian may be what failed: serve less work with the next ones.
+            // The old Jacobian may be what failed: serve less work with the next ones, and
+            // take the next steps with fresh ones (a run that doubles at each failure).
             self.jac_budget = (self.jac_budget * 0.25).max(1.0);
+            self.fresh_steps_left = self.fresh_run;
+            self.fresh_run = (2 * self.fresh_run).min(MAX_FRESH_RUN);
             self.invalidate();
         }
     }
 
-    /// Keeps the step size when the controller proposes only a small increase, so that the
-    /// factorization can be reused (growth below 20% is not worth a new LU).
+    /// Will the next attempt reuse the current Jacobian?
+    fn reuses_jacobian(&self) -> bool {
+        self.jac_valid
+            && self.jac_age < self.max_age
+            && (self.rhs_since_jac as f64) < self.jac_budget
+            && self.fresh_steps_left == 0
+    }
+
+    /// Keeps the step size when the controller proposes only a small increase and the next
+    /// step reuses the Jacobian, so that the factorization can be reused too (growth below
+    /// 20% is not worth a new LU). With a new Jacobian there is a new LU anyway.
     pub(crate) fn hold_factor(&self, fac: f64) -> f64 {
-        if (1.0..1.2).contains(&fac) {
+        if self.reuses_jacobian() && (1.0..1.2).contains(&fac) {
             1.0
         } else {
             fac
@@ -174,10 +207,7 @@ impl Rosenbrock {
         stats: &mut SolverStats,
     ) -> Result<Result<(), AttemptFailure>, ModelError> {
         let n = self.dim;
-        if !self.jac_valid
-            || self.jac_age >= self.max_age
-            || self.rhs_since_jac as f64 >= self.jac_budget
-        {
+        if !self.reuses_jacobian() {
             self.evaluate_jacobian(sys, t, t_cap, y, f0, stats)?;
             self.rhs_since_jac = 0;
         }
