@@ -215,6 +215,20 @@ fn check_mcap(path: &Path, reason: &str) -> std::collections::HashMap<String, us
     counts
 }
 
+/// Waits until the drive's CSV log shows an acknowledged drive command (the log is flushed
+/// every second), so that a test acts on a run that is really driving even on a loaded machine.
+fn wait_until_driving(dir: &Path) {
+    let deadline = Instant::now() + Duration::from_secs(15);
+    loop {
+        let text = std::fs::read_to_string(dir.join("drive.csv")).unwrap_or_default();
+        if text.contains(",set_drive,") && text.contains(",ack,") {
+            return;
+        }
+        assert!(Instant::now() < deadline, "the drive never started driving");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
 fn stdout(out: &Output) -> String {
     String::from_utf8_lossy(&out.stdout).to_string()
 }
@@ -385,7 +399,7 @@ fn killing_the_emulator_ends_in_port_lost_with_complete_logs() {
     cmd.args(["--reconnect-timeout", "1.0", "--pose-timeout", "5"]);
     cmd.stdout(Stdio::piped()).stderr(Stdio::piped());
     let child = cmd.spawn().expect("spawn drive");
-    std::thread::sleep(Duration::from_millis(2000));
+    wait_until_driving(&dir);
     emu.kill();
     let started = Instant::now();
     let out = child.wait_with_output().expect("drive output");
@@ -464,7 +478,7 @@ fn a_stalled_pose_stream_ends_in_pose_timeout_and_a_stopped_vehicle() {
 #[test]
 fn ctrl_c_stops_the_vehicle_and_finalizes_the_logs() {
     let dir = temp_dir("drive-sigint");
-    let emu = Emulator::start(&dir, &["--api", "1", "--duration", "6"]);
+    let emu = Emulator::start(&dir, &["--api", "1"]);
     let scen = scenario(&dir, 2.5, 0.0, 30.0);
     let mut cmd = ipmc();
     cmd.current_dir(&dir)
@@ -486,7 +500,7 @@ fn ctrl_c_stops_the_vehicle_and_finalizes_the_logs() {
         .stdout(Stdio::piped())
         .stderr(Stdio::piped());
     let child = cmd.spawn().expect("spawn drive");
-    std::thread::sleep(Duration::from_millis(1500));
+    wait_until_driving(&dir);
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -501,7 +515,7 @@ fn ctrl_c_stops_the_vehicle_and_finalizes_the_logs() {
     );
     assert_contains(&stdout(&out), "interrupted (Ctrl-C) (interrupted)");
     assert_contains(&stdout(&out), "stop acknowledged");
-    emu.finish();
+    emu.kill();
     check_mcap(&dir.join("drive.mcap"), "interrupted");
     let rows = csv_rows(&dir.join("drive.csv"));
     assert_eq!(events(&rows, "finished")[0]["state"], "interrupted");
@@ -510,7 +524,7 @@ fn ctrl_c_stops_the_vehicle_and_finalizes_the_logs() {
 #[test]
 fn live_commands_on_stdin_change_the_setpoint_within_the_limits() {
     let dir = temp_dir("drive-stdin");
-    let emu = Emulator::start(&dir, &["--api", "transparent", "--duration", "6"]);
+    let emu = Emulator::start(&dir, &["--api", "transparent"]);
     let scen = scenario(&dir, 2.0, 0.0, 30.0);
     let mut child = ipmc()
         .current_dir(&dir)
@@ -531,7 +545,7 @@ fn live_commands_on_stdin_change_the_setpoint_within_the_limits() {
         .spawn()
         .expect("spawn drive");
     let mut stdin = child.stdin.take().unwrap();
-    std::thread::sleep(Duration::from_millis(800));
+    wait_until_driving(&dir);
     writeln!(stdin, "a 3.2").unwrap();
     writeln!(stdin, "b 4").unwrap();
     std::thread::sleep(Duration::from_millis(800));
@@ -547,7 +561,7 @@ fn live_commands_on_stdin_change_the_setpoint_within_the_limits() {
         &String::from_utf8_lossy(&out.stderr),
         "bias_v = 4.000 V exceeds the limit 1.000 V",
     );
-    emu.finish();
+    emu.kill();
     let rows = csv_rows(&dir.join("drive.csv"));
     let sent: Vec<f64> = events(&rows, "set_drive")
         .iter()
