@@ -56,10 +56,11 @@ mod tests {
         ] {
             let f = resistive_force(&c, 1000.0, 0.011, v, t);
             assert!(f.dot(&v) < 0.0, "{f} against {v}");
-            // Quadratic above the smoothing speed (to 1e-3 relative at 1 cm/s).
+            // Quadratic above the smoothing speed: within 3 % at 1 cm/s. (Along the axis the
+            // rounded angle of attack, eps/|v| = 0.01 rad, shifts C_t by about 2 %.)
             let f2 = resistive_force(&c, 1000.0, 0.011, 2.0 * v, t);
             assert!(
-                (f2 - 4.0 * f).norm() < 2e-3 * f2.norm(),
+                (f2 - 4.0 * f).norm() < 3e-2 * f2.norm(),
                 "{f2} vs {}",
                 4.0 * f
             );
