@@ -22,6 +22,7 @@
 
 pub mod beam;
 pub mod dynamics;
+pub mod diagnose;
 pub mod effects;
 pub mod electro;
 mod error;

@@ -66,10 +66,11 @@ impl FitParameter {
         }
     }
 
-    /// Whether the parameter may take either sign around its null (a wall force may
-    /// attract or repel; a damping coefficient cannot be negative).
+    /// Whether the coordinate may take either sign around the null (a wall force may
+    /// attract or repel and a factor may be below or above 1; a damping coefficient and a
+    /// limit cannot go below "off").
     pub fn signed(&self) -> bool {
-        self.lower < self.null && self.scale == ParameterScale::Linear
+        self.scale != ParameterScale::Reciprocal && self.lower < self.null
     }
 }
 
@@ -216,7 +217,8 @@ impl EffectKind {
     }
 
     /// The parameters a diagnosis fits, primary first. The others keep the values of the
-    /// base entry (the catalog default or the user's `--effect-param`).
+    /// base entry (the catalog default or the user's `--effect-param`). An effect without
+    /// fitted parameters (`pwm_drive`) is tested as configured.
     pub fn fit_parameters(self) -> Vec<FitParameter> {
         let lin = |field, probe, upper| FitParameter {
             field,
@@ -253,30 +255,33 @@ impl EffectKind {
         match self {
             EffectKind::YawDamping => vec![
                 lin("quadratic_nms2_per_rad2", 4.0e-5, 1e-2),
-                lin("linear_nms_per_rad", 2.0e-6, 1e-3),
+                lin("linear_nms_per_rad", 1.0e-5, 1e-3),
             ],
             EffectKind::TetherDrag => vec![
                 lin("linear_n_per_mps", 5.0e-4, 1.0),
                 lin("tension_n", 3.0e-6, 1e-3),
             ],
             EffectKind::WallEffect => vec![
-                signed("force_n", 5.0e-6, 1e-3),
-                signed("moment_nm", 1.0e-7, 1e-4),
+                signed("force_n", 1.5e-5, 1e-3),
+                signed("moment_nm", 3.0e-7, 1e-4),
             ],
             EffectKind::SurfaceResistance => vec![lin("electrode_resistance_ohm", 3.0, 1e3)],
-            EffectKind::AddedMass => vec![lin("coefficient", 0.3, 3.0)],
-            EffectKind::ReactiveThrust => vec![lin("coefficient", 0.05, 3.0)],
+            EffectKind::AddedMass => vec![lin("coefficient", 0.05, 3.0)],
+            EffectKind::ReactiveThrust => vec![lin("coefficient", 0.02, 3.0)],
             EffectKind::SupplySag => vec![
-                lin("source_resistance_ohm", 1.5, 1e3),
-                lin("droop_pct_per_min", 15.0, 100.0),
+                lin("source_resistance_ohm", 0.8, 1e3),
+                lin("droop_pct_per_min", 30.0, 100.0),
             ],
-            EffectKind::PwmDrive => vec![recip("update_rate_hz", 15.0, 2.0, 100.0)],
-            EffectKind::CurrentLimit => vec![recip("max_current_a", 0.25, 0.01, 10.0)],
-            EffectKind::MomentGain => vec![factor(1.2, 0.2, 5.0)],
+            // The firmware's update rate and supply are known to whoever wrote it; the
+            // staircase's signature is not smooth in the rate (the samples beat with the
+            // drive), so the diagnosis tests the PWM as configured instead of fitting it.
+            EffectKind::PwmDrive => vec![],
+            EffectKind::CurrentLimit => vec![recip("max_current_a", 0.35, 0.01, 10.0)],
+            EffectKind::MomentGain => vec![factor(1.1, 0.2, 5.0)],
             EffectKind::FinDragScale => vec![factor(1.3, 0.1, 10.0)],
-            EffectKind::HeadDragScale => vec![factor(1.3, 0.1, 10.0)],
-            EffectKind::RelaxationTime => vec![factor(1.3, 0.1, 10.0)],
-            EffectKind::FinStiffnessScale => vec![factor(1.3, 0.05, 20.0)],
+            EffectKind::HeadDragScale => vec![factor(1.5, 0.1, 10.0)],
+            EffectKind::RelaxationTime => vec![factor(1.15, 0.1, 10.0)],
+            EffectKind::FinStiffnessScale => vec![factor(1.2, 0.05, 20.0)],
         }
     }
 

@@ -1,0 +1,174 @@
+//! Settings of a diagnosis, with the defaults a tank experiment needs. Every field documents
+//! its default and unit.
+
+use super::DiagnoseError;
+use crate::effects::EffectKind;
+use crate::solver::SolverOptions;
+
+/// How a diagnosis is run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagnoseOptions {
+    /// Largest clock offset between the data and the simulation searched, s. Default 2.
+    pub max_offset_s: f64,
+    /// Number of alternating time blocks the data are split into; even blocks train the
+    /// fits, odd ones score them (held out). At least 2. Default 6.
+    pub blocks: usize,
+    /// Catalog effects to consider; empty = every applicable one. Default empty.
+    pub candidates: Vec<EffectKind>,
+    /// Base entries for candidates whose non-fitted fields matter (a wall's position, a
+    /// tether's anchor), replacing the catalog defaults. Default none.
+    pub candidate_bases: Vec<crate::effects::EffectConfig>,
+    /// Candidates fitted in full after the linear screening (the rest keep their screening
+    /// score). Default 3; more are fitted while the best so far leaves the gap unexplained,
+    /// up to [`DiagnoseOptions::max_refined`].
+    pub refined: usize,
+    /// Upper bound on fully fitted candidates. Default 6.
+    pub max_refined: usize,
+    /// Largest number of effects selected together (greedy). Default 2.
+    pub max_effects: usize,
+    /// BIC improvement (with the effective sample size) an effect must bring. Default 10
+    /// ("very strong" evidence).
+    pub bic_threshold: f64,
+    /// One-sided p-value below which a held-out improvement counts. Default 0.05.
+    pub p_threshold: f64,
+    /// Two fitted candidates whose held-out sums of squares (noise-normalized, scaled to
+    /// the effective sample size) differ by less than this are confusable. Default 6.
+    pub confusable_margin: f64,
+    /// Fraction of the excess gap (above noise) that the selected effects must remove for
+    /// the gap to count as explained. Default 0.7.
+    pub explained_fraction: f64,
+    /// Block-bootstrap resamples. Default 400.
+    pub bootstrap: usize,
+    /// Seed of the bootstrap. Default 1.
+    pub seed: u64,
+    /// Integrator for the fits: loose tolerances, corrected by the difference of one tight
+    /// and one loose run of the scenario. Default Rosenbrock, rtol 3e-3, atol 1e-6,
+    /// max step 0.02 s (about 0.2 mm of position error over 30 s before the correction).
+    pub fit_solver: SolverOptions,
+    /// Integrator for the reported before/after runs. Default rtol 1e-4, atol 1e-8.
+    pub check_solver: SolverOptions,
+    /// Output rate of the simulated trajectories, Hz. Default 50.
+    pub trajectory_rate_hz: f64,
+    /// Length of the transient regime after each input change, s; `None` estimates it from
+    /// the scenario's speed rise (twice the 63 % time). Default `None`.
+    pub transient_s: Option<f64>,
+    /// Worker threads; 0 = all cores. Default 0.
+    pub threads: usize,
+}
+
+impl Default for DiagnoseOptions {
+    fn default() -> Self {
+        let fit_solver = SolverOptions {
+            rtol: 3e-3,
+            atol: 1e-6,
+            max_step_s: 0.02,
+            ..SolverOptions::default()
+        };
+        let check_solver = SolverOptions {
+            rtol: 1e-4,
+            atol: 1e-8,
+            ..SolverOptions::default()
+        };
+        Self {
+            max_offset_s: 2.0,
+            blocks: 6,
+            candidates: Vec::new(),
+            candidate_bases: Vec::new(),
+            refined: 3,
+            max_refined: 6,
+            max_effects: 2,
+            bic_threshold: 10.0,
+            p_threshold: 0.05,
+            confusable_margin: 6.0,
+            explained_fraction: 0.7,
+            bootstrap: 400,
+            seed: 1,
+            fit_solver,
+            check_solver,
+            trajectory_rate_hz: 50.0,
+            transient_s: None,
+            threads: 0,
+        }
+    }
+}
+
+impl DiagnoseOptions {
+    /// Checks every field; errors name the field.
+    pub fn validate(&self) -> Result<(), DiagnoseError> {
+        let bad = |field: &str, value: f64, reason: &str| {
+            Err(DiagnoseError::Option {
+                field: field.into(),
+                value,
+                reason: reason.into(),
+            })
+        };
+        if !(self.max_offset_s >= 0.0 && self.max_offset_s <= 60.0) {
+            return bad(
+                "max_offset_s",
+                self.max_offset_s,
+                "must be between 0 and 60 s",
+            );
+        }
+        if self.blocks < 2 || self.blocks > 64 {
+            return bad("blocks", self.blocks as f64, "must be between 2 and 64");
+        }
+        if self.refined == 0 || self.max_refined < self.refined {
+            return bad(
+                "refined",
+                self.refined as f64,
+                "must be at least 1 and at most max_refined",
+            );
+        }
+        if self.max_effects == 0 || self.max_effects > 4 {
+            return bad(
+                "max_effects",
+                self.max_effects as f64,
+                "must be between 1 and 4",
+            );
+        }
+        if !(self.bic_threshold >= 0.0) {
+            return bad("bic_threshold", self.bic_threshold, "must be zero or more");
+        }
+        if !(self.p_threshold > 0.0 && self.p_threshold < 0.5) {
+            return bad("p_threshold", self.p_threshold, "must be in (0, 0.5)");
+        }
+        if !(self.confusable_margin >= 0.0) {
+            return bad(
+                "confusable_margin",
+                self.confusable_margin,
+                "must be zero or more",
+            );
+        }
+        if !(self.explained_fraction > 0.0 && self.explained_fraction <= 1.0) {
+            return bad(
+                "explained_fraction",
+                self.explained_fraction,
+                "must be in (0, 1]",
+            );
+        }
+        if self.bootstrap < 50 {
+            return bad("bootstrap", self.bootstrap as f64, "must be at least 50");
+        }
+        if !(self.trajectory_rate_hz >= 5.0 && self.trajectory_rate_hz <= 2000.0) {
+            return bad(
+                "trajectory_rate_hz",
+                self.trajectory_rate_hz,
+                "must be between 5 and 2000 Hz",
+            );
+        }
+        if let Some(t) = self.transient_s {
+            if !(t > 0.0 && t.is_finite()) {
+                return bad("transient_s", t, "must be a positive number of seconds");
+            }
+        }
+        self.fit_solver
+            .validate()
+            .and_then(|_| self.check_solver.validate())
+            .map_err(|e| DiagnoseError::Option {
+                field: "fit_solver/check_solver".into(),
+                value: f64::NAN,
+                reason: e.to_string(),
+            })?;
+        Ok(())
+    }
+}

@@ -1,0 +1,345 @@
+//! The diagnosis report: the verdict, the ranking of the catalog's effects, the held-out
+//! gaps before and after, and where the gap lies. Serialized as the JSON report of
+//! `ipmc diagnose --json`; the HTML report and the text summary are drawn from it and from
+//! [`Traces`].
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::effects::EffectConfig;
+use crate::measure::Channel;
+
+/// Everything a diagnosis found.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// The scenario's name.
+    pub scenario: String,
+    /// What the data contain and how they were split.
+    pub data: DataSummary,
+    /// The clock offset and the noise levels found.
+    pub alignment: Alignment,
+    /// The answer.
+    pub verdict: Verdict,
+    /// Every candidate effect, best first.
+    pub ranking: Vec<RankedEffect>,
+    /// Held-out gap per channel, before and after the selected effects.
+    pub heldout: Vec<ChannelGap>,
+    /// Where the gap of the scenario as given lies.
+    pub localization: Localization,
+    /// The selected effects with their fitted values, ready for a scenario's `effects:`.
+    pub fitted_effects: Vec<EffectConfig>,
+    /// Cost of the diagnosis.
+    pub runtime: Runtime,
+    /// Cautions (few samples, irregular sampling, fits that hit a bound).
+    pub notes: Vec<String>,
+}
+
+/// The measured record.
+#[derive(Debug, Clone, Serialize)]
+pub struct DataSummary {
+    /// Channels used.
+    pub channels: Vec<String>,
+    /// Columns set aside, with the reason.
+    pub ignored: Vec<String>,
+    /// Observations (values) used.
+    pub samples: usize,
+    /// Training and held-out observations.
+    pub train_samples: usize,
+    /// Held-out observations.
+    pub heldout_samples: usize,
+    /// Alternating blocks of the split.
+    pub blocks: usize,
+    /// First and last time on the recorder's clock, s.
+    pub start_s: f64,
+    /// Last time, s.
+    pub end_s: f64,
+    /// Median sample rate of each channel, Hz.
+    pub rates_hz: BTreeMap<String, f64>,
+}
+
+/// The clock offset and noise levels.
+#[derive(Debug, Clone, Serialize)]
+pub struct Alignment {
+    /// The recorder's clock reading when the drive started (data time minus simulation
+    /// time), s, as estimated with the scenario as given.
+    pub offset_s: f64,
+    /// The offset with the selected effects, s.
+    pub offset_after_s: f64,
+    /// The largest offset searched, s.
+    pub max_offset_s: f64,
+    /// The noise level of each channel.
+    pub noise: Vec<ChannelNoise>,
+}
+
+/// The noise level of one channel, estimated from the data.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelNoise {
+    /// Column name.
+    pub channel: String,
+    /// Standard deviation, SI.
+    pub sigma: f64,
+    /// Standard deviation in `unit`.
+    pub sigma_display: f64,
+    /// Display unit.
+    pub unit: String,
+}
+
+/// The answer of a diagnosis.
+#[derive(Debug, Clone, Serialize)]
+pub struct Verdict {
+    /// A catalog name, `none` (the gap is within the noise) or `unexplained` (no catalog
+    /// effect explains it).
+    pub effect: String,
+    /// All selected effects (empty for `none` and `unexplained`).
+    pub effects: Vec<String>,
+    /// Reduction of the held-out gap (noise-normalized RMS) by the selected effects, %.
+    pub shrink_pct: f64,
+    /// Whether other effects explain the data as well as `effect`.
+    pub confusable: bool,
+    /// The effects the data cannot tell apart from `effect`.
+    pub confusable_with: Vec<String>,
+    /// Block-bootstrap probability that `effect` is the best candidate and improves the
+    /// held-out data.
+    pub confidence: f64,
+    /// Share of the held-out gap above the noise that the selected effects remove, %.
+    pub explained_excess_pct: f64,
+    /// Held-out gap of the scenario as given, in noise units (1 = noise level).
+    pub gap_before: f64,
+    /// Held-out gap with the selected effects, in noise units.
+    pub gap_after: f64,
+    /// Best partial candidate when the verdict is `unexplained`.
+    pub partial: Option<String>,
+    /// Where the remaining gap lies (channels, regimes, bands, coordinates).
+    pub remaining: Vec<String>,
+    /// One sentence.
+    pub summary: String,
+}
+
+/// One candidate effect.
+#[derive(Debug, Clone, Serialize)]
+pub struct RankedEffect {
+    /// Catalog name.
+    pub effect: String,
+    /// Fitted parameter values (the fitted fields of its scenario entry).
+    pub params: BTreeMap<String, f64>,
+    /// Standard errors of the fitted parameters (empty when only screened).
+    pub std_errors: BTreeMap<String, f64>,
+    /// Held-out gap of the scenario as given, noise units.
+    pub heldout_gap_before: f64,
+    /// Held-out gap with this effect, noise units.
+    pub heldout_gap_after: f64,
+    /// Reduction of the held-out gap, %.
+    pub shrink_pct: f64,
+    /// BIC improvement on the training blocks (effective sample size).
+    pub delta_bic: f64,
+    /// One-sided block-bootstrap p-value of the held-out improvement.
+    pub p_value: f64,
+    /// Block-bootstrap probability of being the best candidate.
+    pub confidence: f64,
+    /// `fitted` (full nonlinear fit), `screened` (linearized estimate only) or
+    /// `not applicable`.
+    pub stage: String,
+    /// Whether the verdict selected it.
+    pub selected: bool,
+    /// Whether it is confusable with the verdict's effect.
+    pub confusable: bool,
+    /// Where its force acts.
+    pub coordinates: Vec<String>,
+    /// The physics, or why it was skipped.
+    pub note: String,
+}
+
+/// The held-out gap of one channel.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelGap {
+    /// Column name.
+    pub channel: String,
+    /// Display unit.
+    pub unit: String,
+    /// Held-out observations.
+    pub samples: usize,
+    /// RMS gap of the scenario as given, in `unit`.
+    pub before: f64,
+    /// RMS gap with the selected effects, in `unit`.
+    pub after: f64,
+    /// Before, noise units.
+    pub before_normalized: f64,
+    /// After, noise units.
+    pub after_normalized: f64,
+    /// Reduction, %.
+    pub shrink_pct: f64,
+}
+
+/// Where the gap lies.
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct Localization {
+    /// Gap per channel (all data).
+    pub channels: Vec<ChannelLocation>,
+    /// Gap per channel and regime (transient after an input change, steady).
+    pub regimes: Vec<RegimeLocation>,
+    /// Gap per channel and frequency band.
+    pub frequencies: Vec<FrequencyLocation>,
+    /// Mean forward speed per input segment (vehicles): the DC of the motion.
+    pub segments: Vec<SegmentSpeed>,
+    /// Residual whiteness and input-residual correlation per channel.
+    pub whiteness: Vec<WhitenessLocation>,
+    /// Estimated missing generalized force per coordinate.
+    pub coordinates: Vec<CoordinateLocation>,
+    /// The findings in words, most significant first.
+    pub summary: Vec<String>,
+}
+
+/// The gap of one channel.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelLocation {
+    /// Column name.
+    pub channel: String,
+    /// Display unit.
+    pub unit: String,
+    /// RMS gap, `unit`.
+    pub rms: f64,
+    /// RMS gap, noise units.
+    pub normalized: f64,
+    /// Share of the total excess (above noise) sum of squares, %.
+    pub share_pct: f64,
+}
+
+/// The gap of one channel in one regime.
+#[derive(Debug, Clone, Serialize)]
+pub struct RegimeLocation {
+    /// Column name.
+    pub channel: String,
+    /// `transient` or `steady`.
+    pub regime: String,
+    /// Observations.
+    pub samples: usize,
+    /// RMS gap, display unit.
+    pub rms: f64,
+    /// RMS gap, noise units.
+    pub normalized: f64,
+}
+
+/// The gap of one channel in one frequency band.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrequencyLocation {
+    /// Column name.
+    pub channel: String,
+    /// `trend` (DC and slow drift) or `drive x1`, `drive x2`, ...
+    pub band: String,
+    /// True frequencies in the band, Hz (several when they alias together).
+    pub frequencies_hz: Vec<f64>,
+    /// The frequency they appear at in the sampled data, Hz.
+    pub alias_hz: f64,
+    /// Whether sampling folds the band onto another frequency.
+    pub aliased: bool,
+    /// Amplitude of the residual in the band, display unit.
+    pub amplitude: f64,
+    /// Amplitude over its noise standard error.
+    pub z: f64,
+    /// Probability of an amplitude at least this large from noise alone.
+    pub p_value: f64,
+}
+
+/// Mean forward speed of one input segment.
+#[derive(Debug, Clone, Serialize)]
+pub struct SegmentSpeed {
+    /// Segment start, simulation time, s.
+    pub start_s: f64,
+    /// Segment end, s.
+    pub end_s: f64,
+    /// Measured mean speed over the segment's steady part, m/s.
+    pub real_mps: f64,
+    /// Simulated mean speed, m/s.
+    pub simulated_mps: f64,
+    /// `(real - simulated) / simulated`, %.
+    pub gap_pct: f64,
+}
+
+/// Residual tests of one channel.
+#[derive(Debug, Clone, Serialize)]
+pub struct WhitenessLocation {
+    /// Column name.
+    pub channel: String,
+    /// Ljung-Box statistic of the normalized residual.
+    pub ljung_box_q: f64,
+    /// Lags in the statistic.
+    pub lags: usize,
+    /// Its p-value (small: the residual is not white, the model misses dynamics).
+    pub p_value: f64,
+    /// Largest absolute correlation of the residual with an input feature.
+    pub input_correlation: f64,
+    /// The feature (`voltage`, `bias`, `amplitude`).
+    pub input_feature: String,
+    /// The lag of the largest correlation, samples (residual after input).
+    pub input_lag: usize,
+    /// Bonferroni-corrected p-value of that correlation.
+    pub input_p_value: f64,
+}
+
+/// The estimated missing generalized force on one coordinate.
+#[derive(Debug, Clone, Serialize)]
+pub struct CoordinateLocation {
+    /// `surge`, `sway`, `yaw`, `fin bending` or `drive`.
+    pub coordinate: String,
+    /// RMS of the estimate over its noise RMS (1 = nothing beyond noise).
+    pub z: f64,
+    /// RMS of the estimated missing force (N, N m, or the channel unit for `fin bending`
+    /// and `drive`).
+    pub rms: f64,
+    /// Mean of the estimate.
+    pub mean: f64,
+    /// Unit of `rms` and `mean`.
+    pub unit: String,
+    /// What it correlates with, in words.
+    pub note: String,
+}
+
+/// Cost of the diagnosis.
+#[derive(Debug, Clone, Serialize)]
+pub struct Runtime {
+    /// Wall-clock time, s.
+    pub wall_s: f64,
+    /// Simulations run.
+    pub simulations: usize,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// Time series for plots: the record, the scenario as given and with the selected effects,
+/// at the record's instants (simulation time = data time - offset).
+#[derive(Debug, Clone, Default)]
+pub struct Traces {
+    /// One entry per channel.
+    pub channels: Vec<ChannelTrace>,
+    /// Input changes, simulation time, s.
+    pub input_changes_s: Vec<f64>,
+}
+
+/// One channel's series for plots, SI units.
+#[derive(Debug, Clone)]
+pub struct ChannelTrace {
+    /// The channel.
+    pub channel: Channel,
+    /// Recorder times, s.
+    pub t_s: Vec<f64>,
+    /// Measured values.
+    pub real: Vec<f64>,
+    /// The scenario as given (aligned at its offset).
+    pub before: Vec<f64>,
+    /// With the selected effects (aligned at their offset).
+    pub after: Vec<f64>,
+    /// Whether each sample is in a training block.
+    pub train: Vec<bool>,
+    /// Noise level, SI.
+    pub sigma: f64,
+}
+
+/// A diagnosis: the report and the series behind its plots.
+#[derive(Debug, Clone)]
+pub struct Diagnosis {
+    /// What was found.
+    pub report: Report,
+    /// Series for plots.
+    pub traces: Traces,
+}
