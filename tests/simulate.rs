@@ -6,7 +6,9 @@ use crate::util::*;
 fn help_lists_every_verb() {
     let out = run(ipmc().arg("--help"), true);
     let text = String::from_utf8_lossy(&out.stdout);
-    for verb in ["simulate", "plan", "identify", "drive", "emulate", "diagnose", "sweep"] {
+    for verb in [
+        "simulate", "plan", "identify", "drive", "emulate", "diagnose", "sweep",
+    ] {
         assert_contains(&text, verb);
     }
 }
@@ -30,7 +32,11 @@ fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .map(|s| s.trim().to_string())
         .collect();
     let rows = lines
-        .map(|l| l.split(',').map(|c| c.trim().parse::<f64>().expect("number")).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.trim().parse::<f64>().expect("number"))
+                .collect()
+        })
         .collect();
     (header, rows)
 }
@@ -80,7 +86,10 @@ fn cantilever_scenario_writes_node_positions() {
         true,
     );
     let (header, rows) = read_csv(&csv);
-    assert_eq!(header[..6].join(","), "t_s,voltage_v,current_a,moment_nm,tip_x_m,tip_y_m");
+    assert_eq!(
+        header[..6].join(","),
+        "t_s,voltage_v,current_a,moment_nm,tip_x_m,tip_y_m"
+    );
     // Four elements: five nodes, root first at the origin.
     assert_eq!(header.len(), 6 + 10);
     let last = rows.last().unwrap();
@@ -100,7 +109,10 @@ fn every_shipped_scenario_loads_and_runs_briefly() {
         let path = entry.unwrap().path();
         if path.extension().map(|e| e == "yaml").unwrap_or(false) {
             run(
-                ipmc().arg("simulate").arg(&path).args(["--duration", "0.5", "--quiet"]),
+                ipmc()
+                    .arg("simulate")
+                    .arg(&path)
+                    .args(["--duration", "0.5", "--quiet"]),
                 true,
             );
             count += 1;
@@ -113,7 +125,11 @@ fn every_shipped_scenario_loads_and_runs_briefly() {
 fn unknown_key_is_rejected_with_file_line_and_field() {
     let dir = temp_dir("sim-badkey");
     let path = dir.join("bad.yaml");
-    std::fs::write(&path, "preset: tethered\nmodel:\n  fin:\n    lenght_m: 0.05\n").unwrap();
+    std::fs::write(
+        &path,
+        "preset: tethered\nmodel:\n  fin:\n    lenght_m: 0.05\n",
+    )
+    .unwrap();
     let out = run(ipmc().arg("simulate").arg(&path), false);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -126,7 +142,11 @@ fn unknown_key_is_rejected_with_file_line_and_field() {
 fn physical_validation_names_the_field_and_its_line() {
     let dir = temp_dir("sim-badvalue");
     let path = dir.join("neg.yaml");
-    std::fs::write(&path, "model:\n  elements: 2\n  fin:\n    length_m: -0.04\n").unwrap();
+    std::fs::write(
+        &path,
+        "model:\n  elements: 2\n  fin:\n    length_m: -0.04\n",
+    )
+    .unwrap();
     let out = run(ipmc().arg("simulate").arg(&path), false);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_contains(&err, "model.fin.length_m");
@@ -136,7 +156,10 @@ fn physical_validation_names_the_field_and_its_line() {
 
 #[test]
 fn bad_overrides_and_missing_files_fail_cleanly() {
-    let out = run(ipmc().args(["simulate", "--set", "model.elements=0"]), false);
+    let out = run(
+        ipmc().args(["simulate", "--set", "model.elements=0"]),
+        false,
+    );
     assert_contains(&String::from_utf8_lossy(&out.stderr), "model.elements");
     let out = run(ipmc().args(["simulate", "--set", "model.elements"]), false);
     assert_contains(&String::from_utf8_lossy(&out.stderr), "key.path=value");
@@ -152,7 +175,14 @@ fn mcap_log_has_foxglove_channels_and_one_message_per_sample() {
     let path = dir.join("run.mcap");
     run(
         ipmc()
-            .args(["simulate", "--duration", "2", "--set", "output.sample_rate_hz=10", "--mcap"])
+            .args([
+                "simulate",
+                "--duration",
+                "2",
+                "--set",
+                "output.sample_rate_hz=10",
+                "--mcap",
+            ])
             .arg(&path),
         true,
     );
@@ -164,12 +194,19 @@ fn mcap_log_has_foxglove_channels_and_one_message_per_sample() {
         .channels
         .values()
         .map(|c| {
-            let schema = c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
+            let schema = c
+                .schema
+                .as_ref()
+                .map(|s| s.name.clone())
+                .unwrap_or_default();
             (c.topic.clone(), schema, c.message_encoding.clone())
         })
         .collect();
     topics.sort();
-    let names: Vec<String> = topics.iter().map(|t| format!("{} {} {}", t.0, t.1, t.2)).collect();
+    let names: Vec<String> = topics
+        .iter()
+        .map(|t| format!("{} {} {}", t.0, t.1, t.2))
+        .collect();
     assert_eq_lines(
         "/fin/shape foxglove.SceneUpdate json\n/tf foxglove.FrameTransform json\n/vehicle/pose foxglove.PoseInFrame json\n/vehicle/state ipmc.vehicle.state json",
         &names.join("\n"),

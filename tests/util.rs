@@ -28,7 +28,11 @@ pub fn run(cmd: &mut Command, expect_success: bool) -> Output {
         panic!(
             "\n==== command {:?} {} (status {:?})\n---- stdout ----\n{}\n---- stderr ----\n{}\n",
             cmd,
-            if expect_success { "failed" } else { "unexpectedly succeeded" },
+            if expect_success {
+                "failed"
+            } else {
+                "unexpectedly succeeded"
+            },
             out.status.code(),
             String::from_utf8_lossy(&out.stdout),
             String::from_utf8_lossy(&out.stderr)

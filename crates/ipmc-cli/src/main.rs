@@ -67,7 +67,9 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            let interrupted = err.chain().any(|c| c.downcast_ref::<shutdown::Interrupted>().is_some());
+            let interrupted = err
+                .chain()
+                .any(|c| c.downcast_ref::<shutdown::Interrupted>().is_some());
             eprintln!("error: {err}");
             for cause in err.chain().skip(1) {
                 eprintln!("  caused by: {cause}");

@@ -21,8 +21,8 @@
 //! crates build on it.
 
 pub mod beam;
-pub mod dynamics;
 pub mod diagnose;
+pub mod dynamics;
 pub mod effects;
 pub mod electro;
 mod error;

@@ -46,7 +46,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.rtol,
         args.repeat
     );
-    println!("{:>3} {:>10} {:>10} {:>12} {:>10} {:>9}", "n", "wall_s", "rtf", "steps", "rhs_evals", "vs_first");
+    println!(
+        "{:>3} {:>10} {:>10} {:>12} {:>10} {:>9}",
+        "n", "wall_s", "rtf", "steps", "rhs_evals", "vs_first"
+    );
     let mut first: Option<f64> = None;
     for &n in &args.elements {
         let mut cfg = base.model.clone();
