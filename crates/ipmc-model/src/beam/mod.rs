@@ -13,8 +13,8 @@ mod shape;
 mod stiffness;
 
 pub use kinematics::{
-    BeamKinematics, ChainFrame, ChainPoint, ChainVisitor, KinematicsScratch, Layout,
-    PointKinematics,
+    BeamKinematics, ChainFrame, ChainPoint, ChainVisitor, KinematicsScratch, Layout, LocalRates,
+    PointKinematics, PointRates, RatesFrame, RatesVisitor,
 };
 pub use shape::{axial_matrix, axial_matrix_rate, HermiteElement};
 pub use stiffness::element_stiffness;

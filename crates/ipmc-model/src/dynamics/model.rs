@@ -15,6 +15,10 @@
 
 use std::sync::Arc;
 
+// The model's own analytic Jacobian reads its private state, so it is a child module.
+#[path = "jacobian.rs"]
+mod jacobian;
+
 use super::{cholesky_solve_in_place, Medium, ModelConfig, ModelKind, Sample};
 use crate::beam::{
     element_stiffness, BeamKinematics, ChainFrame, ChainPoint, ChainVisitor, KinematicsScratch,
@@ -83,6 +87,12 @@ pub struct VehicleModel {
     /// 1 for the columns that turn the current element's frame, 0 otherwise (scratch of
     /// the assembly).
     angle_flags: Vec<f64>,
+    /// Scratch of the analytic Jacobian (`jacobian.rs`): `dR/dq` and `dF/dq'` (N x N),
+    /// angle flags, element ends.
+    jac_dq: Vec<f64>,
+    jac_dv: Vec<f64>,
+    jac_flags: Vec<f64>,
+    jac_ends: Vec<jacobian::ElementEnd>,
 }
 
 impl VehicleModel {
@@ -165,6 +175,10 @@ impl VehicleModel {
             volts: vec![0.0; n],
             moments: vec![0.0; n],
             angle_flags: vec![0.0; dofs],
+            jac_dq: vec![0.0; dofs * dofs],
+            jac_dv: vec![0.0; dofs * dofs],
+            jac_flags: vec![0.0; dofs],
+            jac_ends: vec![jacobian::ElementEnd::default(); n],
             config,
         })
     }
@@ -323,6 +337,35 @@ impl VehicleModel {
         let qdd = &mut dy[nd..2 * nd];
         qdd.copy_from_slice(&self.force);
         cholesky_solve_in_place(&mut self.mass, nd, qdd)
+    }
+
+    /// The one-sided time difference `(f(t_probe_s, y) - f0) / (t_probe_s - t_s)` of the
+    /// right-hand side, with `f0 = f(t_s, y)`, when time enters only through the drive
+    /// voltages (no effects, which may depend on time themselves): the voltages act on the
+    /// electrical rows alone (eq 2.11), so only those are nonzero and no mechanics is
+    /// evaluated. Returns `false` when effects are present.
+    pub fn time_difference(
+        &mut self,
+        t_s: f64,
+        t_probe_s: f64,
+        y: &[f64],
+        f0: &[f64],
+        dfdt: &mut [f64],
+    ) -> bool {
+        if !self.effects.is_empty() {
+            return false;
+        }
+        let nd = self.dofs();
+        let z = &y[2 * nd..];
+        self.source.voltages(t_probe_s, &mut self.volts);
+        let (mech, elec) = dfdt.split_at_mut(2 * nd);
+        mech.fill(0.0);
+        self.electro.derivative(z, &self.volts, elec);
+        let inv = 1.0 / (t_probe_s - t_s);
+        for (d, f) in elec.iter_mut().zip(&f0[2 * nd..]) {
+            *d = (*d - f) * inv;
+        }
+        true
     }
 
     /// The mass matrix `M(q)` (eq 3.13, 4.4-4.6).

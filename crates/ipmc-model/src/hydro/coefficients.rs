@@ -46,6 +46,32 @@ fn softplus(x: f64, w: f64) -> f64 {
     }
 }
 
+/// Derivative of [`softplus`] with respect to `x`: the logistic function of `x / w`,
+/// with the same branches (so that it is the exact derivative of what is evaluated).
+#[inline]
+fn softplus_slope(x: f64, w: f64) -> f64 {
+    let z = x / w;
+    if z > 30.0 {
+        1.0
+    } else if z < -30.0 {
+        z.exp()
+    } else {
+        1.0 / (1.0 + (-z).exp())
+    }
+}
+
+/// A polynomial with ascending coefficients and its derivative at `x` (Horner).
+#[inline]
+fn poly_with_slope(ascending: &[f64], x: f64) -> (f64, f64) {
+    let mut p = 0.0;
+    let mut dp = 0.0;
+    for c in ascending.iter().rev() {
+        dp = dp * x + p;
+        p = p * x + c;
+    }
+    (p, dp)
+}
+
 /// The coefficient curves of a fin.
 #[derive(Debug, Clone)]
 pub struct FinCoefficients {
@@ -91,9 +117,59 @@ impl FinCoefficients {
     }
 }
 
+impl FinCoefficients {
+    /// The coefficients at `theta_rad` (exactly those of [`FinCoefficients::at`]) and
+    /// their derivatives with respect to the angle, for the analytic Jacobian of the
+    /// resistive forces.
+    pub fn at_with_slope(&self, theta_rad: f64) -> (ResistiveCoefficients, ResistiveCoefficients) {
+        let hold = self.angle_max_rad - theta_rad;
+        let th = self.angle_max_rad - softplus(hold, SMOOTH_ANGLE_RAD);
+        let dth = softplus_slope(hold, SMOOTH_ANGLE_RAD);
+        let (cd, dcd) = poly_with_slope(&self.cd, th);
+        let (cl, dcl) = poly_with_slope(&self.cl, th);
+        let (s, c) = th.sin_cos();
+        let raw_t = cd * c - cl * s;
+        let draw_t = dcd * c - cd * s - dcl * s - cl * c;
+        let normal = cd * s + cl * c;
+        let dnormal = dcd * s + cd * c + dcl * c - cl * s;
+        (
+            ResistiveCoefficients {
+                tangential: softplus(raw_t, SMOOTH_COEFF),
+                normal,
+            },
+            ResistiveCoefficients {
+                tangential: softplus_slope(raw_t, SMOOTH_COEFF) * draw_t * dth,
+                normal: dnormal * dth,
+            },
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn slopes_are_the_derivatives_of_the_smooth_curves() {
+        let t = FinCoefficients::new(&HydroParams::default());
+        // Across the whole range, including both smooth holds (near 0.9 rad and where the
+        // projected C_t crosses zero): central differences agree to 1e-6.
+        for k in 1..157 {
+            let th = k as f64 * 0.01;
+            let (c, d) = t.at_with_slope(th);
+            assert_eq!(c, t.at(th));
+            let h = 1e-6;
+            let (p, m) = (t.at(th + h), t.at(th - h));
+            let dt = (p.tangential - m.tangential) / (2.0 * h);
+            let dn = (p.normal - m.normal) / (2.0 * h);
+            assert!(
+                (d.tangential - dt).abs() < 1e-6,
+                "{th}: {} vs {dt}",
+                d.tangential
+            );
+            assert!((d.normal - dn).abs() < 1e-6, "{th}: {} vs {dn}", d.normal);
+        }
+    }
 
     #[test]
     fn normal_coefficient_is_positive_and_flat_plate_like() {

@@ -7,5 +7,5 @@ mod head_drag;
 mod resistive;
 
 pub use coefficients::{FinCoefficients, ResistiveCoefficients};
-pub use head_drag::head_drag_force;
-pub use resistive::resistive_force;
+pub use head_drag::{head_drag_force, head_drag_jacobian};
+pub use resistive::{resistive_force, resistive_force_jacobian, ResistiveJacobian};

@@ -40,6 +40,62 @@ pub fn resistive_force(
         * (c.tangential * vt * at * tangent + c.normal * vn * an * normal)
 }
 
+/// The resistive force of [`resistive_force`] with its derivatives, for the analytic
+/// Jacobian of the vehicle model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResistiveJacobian {
+    /// The force per unit length, N/m (the same value as [`resistive_force`]).
+    pub force: Vec2,
+    /// `d force / d velocity`, N s/m^2.
+    pub d_velocity: crate::math::Mat2,
+    /// `d force / d tau` for a rotation of the tangent by `tau` (the tangent moving along
+    /// the normal, `dt = tau n`), N/m per radian.
+    pub d_turn: Vec2,
+}
+
+/// [`resistive_force`] and its derivatives with respect to the point's velocity and to a
+/// turn of its tangent.
+pub fn resistive_force_jacobian(
+    coefficients: &FinCoefficients,
+    water_density_kg_m3: f64,
+    width_m: f64,
+    velocity: Vec2,
+    tangent: Vec2,
+) -> ResistiveJacobian {
+    let normal = perp(tangent);
+    let vt = velocity.dot(&tangent);
+    let vn = velocity.dot(&normal);
+    let e2 = SMOOTH_SPEED_MPS * SMOOTH_SPEED_MPS;
+    let at = (vt * vt + e2).sqrt();
+    let an = (vn * vn + e2).sqrt();
+    let theta = an.atan2(at);
+    let (c, dc) = coefficients.at_with_slope(theta);
+    let k = -0.5 * water_density_kg_m3 * width_m;
+    // f = k (P t + Q n) with P = C_t vt at, Q = C_n vn an, and theta = atan2(an, at).
+    let r2 = at * at + an * an;
+    let dtheta_dvt = -an * (vt / at) / r2;
+    let dtheta_dvn = at * (vn / an) / r2;
+    let p = c.tangential * vt * at;
+    let q = c.normal * vn * an;
+    let dp_dvt = dc.tangential * dtheta_dvt * vt * at + c.tangential * (at + vt * vt / at);
+    let dp_dvn = dc.tangential * dtheta_dvn * vt * at;
+    let dq_dvt = dc.normal * dtheta_dvt * vn * an;
+    let dq_dvn = dc.normal * dtheta_dvn * vn * an + c.normal * (an + vn * vn / an);
+    // d(vt, vn)/dv = (t, n).
+    let grad_p = dp_dvt * tangent + dp_dvn * normal;
+    let grad_q = dq_dvt * tangent + dq_dvn * normal;
+    let d_velocity = k * (tangent * grad_p.transpose() + normal * grad_q.transpose());
+    // A turn dt = tau n, dn = -tau t changes vt by tau vn and vn by -tau vt.
+    let dp_dtau = dp_dvt * vn - dp_dvn * vt;
+    let dq_dtau = dq_dvt * vn - dq_dvn * vt;
+    let d_turn = k * ((dp_dtau - q) * tangent + (dq_dtau + p) * normal);
+    ResistiveJacobian {
+        force: k * (p * tangent + q * normal),
+        d_velocity,
+        d_turn,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,5 +125,50 @@ mod tests {
         let f = resistive_force(&c, 1000.0, 0.011, Vec2::new(0.0, 0.02), t);
         let cn = c.at(std::f64::consts::FRAC_PI_2).normal;
         assert!((f.y + 0.5 * 1000.0 * 0.011 * cn * 4e-4).abs() < 1e-3 * f.y.abs());
+    }
+
+    #[test]
+    fn jacobian_matches_central_differences() {
+        let c = FinCoefficients::new(&HydroParams::default());
+        let turn = |t: Vec2, a: f64| crate::math::rotation(a) * t;
+        for (v, t) in [
+            (Vec2::new(0.01, 0.0), Vec2::new(1.0, 0.0)),
+            (Vec2::new(0.013, -0.021), Vec2::new(0.8, 0.6)),
+            (Vec2::new(-0.002, 0.04), Vec2::new(-0.6, 0.8)),
+            // Near the smoothing speed and near the angle hold.
+            (Vec2::new(2e-4, 1e-4), Vec2::new(1.0, 0.0)),
+            (Vec2::new(0.01, 0.0125), Vec2::new(1.0, 0.0)),
+        ] {
+            let j = resistive_force_jacobian(&c, 1000.0, 0.011, v, t);
+            let f = resistive_force(&c, 1000.0, 0.011, v, t);
+            assert!(
+                (j.force - f).norm() <= 1e-15 * f.norm().max(1e-30),
+                "{} vs {f}",
+                j.force
+            );
+            let scale = j.d_velocity.norm();
+            for axis in 0..2 {
+                let h = 1e-4 * v.norm();
+                let mut dv = Vec2::zeros();
+                dv[axis] = h;
+                let fd = (resistive_force(&c, 1000.0, 0.011, v + dv, t)
+                    - resistive_force(&c, 1000.0, 0.011, v - dv, t))
+                    / (2.0 * h);
+                let an = j.d_velocity.column(axis).into_owned();
+                assert!(
+                    (fd - an).norm() < 1e-6 * scale,
+                    "v {v} axis {axis}: {fd} vs {an}"
+                );
+            }
+            let h = 1e-5;
+            let fd = (resistive_force(&c, 1000.0, 0.011, v, turn(t, h))
+                - resistive_force(&c, 1000.0, 0.011, v, turn(t, -h)))
+                / (2.0 * h);
+            assert!(
+                (fd - j.d_turn).norm() < 1e-6 * j.d_turn.norm().max(f.norm()),
+                "v {v}: {fd} vs {}",
+                j.d_turn
+            );
+        }
     }
 }

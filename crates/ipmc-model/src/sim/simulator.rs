@@ -13,11 +13,47 @@ use crate::dynamics::{ModelConfig, Sample, VehicleModel};
 use crate::effects::Effect;
 use crate::error::ModelError;
 use crate::input::VoltageSource;
-use crate::solver::{Integrator, OdeSystem, SolverOptions, SolverStats};
+use crate::math::DMat;
+use crate::solver::{Integrator, JacobianStructure, OdeSystem, SolverOptions, SolverStats};
+
+/// The cost of the vehicle model's analytic Jacobian in right-hand sides (for the
+/// Rosenbrock schemes' reuse policy).
+const JACOBIAN_COST_RHS: f64 = 3.0;
 
 impl OdeSystem for VehicleModel {
     fn dim(&self) -> usize {
         self.state_dim()
+    }
+
+    /// `y = [q, q', Z]`: `dq/dt = q'`, and the electrical states of eq 2.11 do not depend
+    /// on the mechanics (effects transform voltages from time and `Z` only).
+    fn jacobian_structure(&self) -> JacobianStructure {
+        JacobianStructure::SecondOrder {
+            positions: self.dofs(),
+        }
+    }
+
+    /// The analytic Jacobian of `dynamics/jacobian.rs` (finite differences when effects
+    /// are present).
+    fn jacobian_at(&mut self, t_s: f64, y: &[f64], f0: &[f64], jac: &mut DMat) -> bool {
+        self.analytic_jacobian(t_s, y, f0, jac)
+    }
+
+    /// Measured with callgrind at n = 2: one analytic Jacobian costs about as many machine
+    /// instructions as JACOBIAN_COST_RHS right-hand sides.
+    fn jacobian_cost_rhs(&self) -> f64 {
+        JACOBIAN_COST_RHS
+    }
+
+    fn time_difference(
+        &mut self,
+        t_s: f64,
+        t_probe_s: f64,
+        y: &[f64],
+        f0: &[f64],
+        dfdt: &mut [f64],
+    ) -> bool {
+        VehicleModel::time_difference(self, t_s, t_probe_s, y, f0, dfdt)
     }
 
     fn rhs(&mut self, t_s: f64, y: &[f64], dy: &mut [f64]) {

@@ -55,8 +55,9 @@ impl FiniteDifference {
 
     /// Writes `df/dt` at `(t, y)` into `dfdt` by a one-sided difference from
     /// `f0 = f(t, y)`: forward, or backward when the forward probe would pass `t_max` (the
-    /// end of the current interval, where the input may jump). Returns the number of
-    /// right-hand-side evaluations (1).
+    /// end of the current interval, where the input may jump). The system may compute the
+    /// difference itself ([`OdeSystem::time_difference`]). Returns the number of
+    /// right-hand-side evaluations (1, or 0 when the system did it).
     pub(crate) fn time_derivative<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
@@ -73,6 +74,9 @@ impl FiniteDifference {
             t - delta
         };
         let delta = t1 - t;
+        if sys.time_difference(t, t1, y, f0, dfdt) {
+            return 0;
+        }
         sys.rhs(t1, y, &mut self.f);
         let inv = 1.0 / delta;
         for ((d, f1), f0) in dfdt.iter_mut().zip(&self.f).zip(f0) {

@@ -22,6 +22,7 @@ mod controller;
 mod dopri5;
 mod integrator;
 mod jacobian;
+mod linear;
 mod lu;
 mod options;
 mod rosenbrock;
@@ -33,4 +34,4 @@ mod tests;
 
 pub use integrator::{Integrator, SolverStats};
 pub use options::{Method, SolverOptions};
-pub use system::OdeSystem;
+pub use system::{JacobianStructure, OdeSystem};

@@ -12,12 +12,15 @@
 //!   its efficiency on the periodically driven fin, measured in `docs/solver.md`), it is
 //!   re-evaluated at every new step for one right-hand side.
 //!
-//! One LU factorization of `I / (h gamma) - W` is kept as long as `h` and `W` stay the same.
+//! One factorization of `I / (h gamma) - W` (dense, or by blocks for the second-order
+//! structure of a mechanical model, `linear.rs`) is kept as long as `h` and `W` stay the
+//! same.
 
 use super::jacobian::FiniteDifference;
-use super::lu::{DenseLu, LuFailure};
+use super::linear::StepMatrix;
+use super::lu::LuFailure;
 use super::tableau::RosenbrockTableau;
-use super::{OdeSystem, SolverStats};
+use super::{JacobianStructure, OdeSystem, SolverStats};
 use crate::math::DMat;
 use crate::{format_state, ModelError};
 
@@ -52,7 +55,10 @@ pub(crate) struct Rosenbrock {
     jac: DMat,
     /// The current `f_t ~ df/dt`.
     dfdt: Vec<f64>,
-    lu: DenseLu,
+    /// The factorized `I / (h gamma) - W`, dense or by blocks (`linear.rs`).
+    lu: StepMatrix,
+    /// The structure `lu` was built for (the system's, learnt at its first step).
+    structure: JacobianStructure,
     fd: FiniteDifference,
     /// Stage vectors `u_i`, stage after stage.
     u: Vec<f64>,
@@ -91,7 +97,8 @@ impl Rosenbrock {
             dim,
             jac: DMat::zeros(dim, dim),
             dfdt: vec![0.0; dim],
-            lu: DenseLu::new(dim),
+            lu: StepMatrix::new(dim, JacobianStructure::Dense),
+            structure: JacobianStructure::Dense,
             fd: FiniteDifference::new(dim),
             u: vec![0.0; tab.stages * dim],
             ystage: vec![0.0; dim],
@@ -207,6 +214,13 @@ impl Rosenbrock {
         stats: &mut SolverStats,
     ) -> Result<Result<(), AttemptFailure>, ModelError> {
         let n = self.dim;
+        let structure = sys.jacobian_structure();
+        if structure != self.structure {
+            // Learnt at the first step (the integrator is built before it sees the system).
+            self.lu = StepMatrix::new(n, structure);
+            self.structure = structure;
+            self.lu_h = None;
+        }
         if !self.reuses_jacobian() {
             self.evaluate_jacobian(sys, t, t_cap, y, f0, stats)?;
             self.rhs_since_jac = 0;
@@ -221,14 +235,8 @@ impl Rosenbrock {
         }
         if self.lu_h != Some(h) {
             let diag = 1.0 / (h * self.tab.gamma);
-            for i in 0..n {
-                for j in 0..n {
-                    let d = if i == j { diag } else { 0.0 };
-                    self.lu.set(i, j, d - self.jac[(i, j)]);
-                }
-            }
             stats.lu_factorizations += 1;
-            match self.lu.factor() {
+            match self.lu.factor(&self.jac, diag) {
                 Ok(()) => self.lu_h = Some(h),
                 Err(LuFailure::ZeroPivot | LuFailure::NonFinite) => {
                     self.lu_h = None;
@@ -296,9 +304,13 @@ impl Rosenbrock {
         f0: &[f64],
         stats: &mut SolverStats,
     ) -> Result<(), ModelError> {
-        if !sys.jacobian(t, y, &mut self.jac) {
+        if sys.jacobian_at(t, y, f0, &mut self.jac) {
+            self.jac_budget_max = JACOBIAN_WORK_RATIO as f64 * sys.jacobian_cost_rhs();
+        } else {
             stats.rhs_evals += self.fd.jacobian(sys, t, y, f0, &mut self.jac);
+            self.jac_budget_max = (JACOBIAN_WORK_RATIO * self.dim) as f64;
         }
+        self.jac_budget = self.jac_budget.min(self.jac_budget_max);
         stats.jacobian_evals += 1;
         if self.jac.iter().any(|v| !v.is_finite()) {
             self.invalidate();
