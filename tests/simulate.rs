@@ -226,3 +226,33 @@ fn mcap_log_has_foxglove_channels_and_one_message_per_sample() {
     }
     assert_eq!(count, 21);
 }
+
+#[test]
+fn closed_loop_scenario_writes_references_commands_and_metrics() {
+    let dir = temp_dir("sim-closed-loop");
+    let csv = dir.join("cl.csv");
+    let out = run(
+        ipmc()
+            .arg("simulate")
+            .arg(repo_root().join("scenarios/control-ch5.yaml"))
+            .args(["--duration", "20", "--out"])
+            .arg(&csv),
+        true,
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_contains(&stdout, "closed-loop metrics (proportional)");
+    assert_contains(&stdout, "coupling");
+    let (header, rows) = read_csv(&csv);
+    assert_eq!(
+        header[header.len() - 4..].join(","),
+        "speed_ref_mps,heading_ref_rad,amplitude_v,bias_v"
+    );
+    // The reference steps to 10 deg at 15 s and the controller turns the vehicle toward it.
+    let last = rows.last().unwrap();
+    let n = header.len();
+    assert!((last[n - 3] - 10f64.to_radians()).abs() < 1e-9);
+    assert!(last[3] > 5f64.to_radians(), "heading at 20 s: {}", last[3]);
+    let metrics = std::fs::read_to_string(csv.with_extension("metrics.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&metrics).unwrap();
+    assert_eq!(v["controller"], "proportional");
+}

@@ -78,6 +78,15 @@ pub struct ScenarioFile {
     /// Integrator settings.
     #[serde(default)]
     pub solver: SolverOptions,
+    /// A speed and heading controller (ch 5, 6, 8); without it the run is open loop.
+    #[serde(default)]
+    pub controller: Option<ipmc_control::ControllerConfig>,
+    /// The speed and heading references the controller follows.
+    #[serde(default)]
+    pub reference: ipmc_control::reference::ReferenceConfig,
+    /// Controller timing and measurement filters.
+    #[serde(default)]
+    pub closed_loop: ipmc_control::closed_loop::ClosedLoopConfig,
 }
 
 /// A loaded, merged and validated scenario.
@@ -89,6 +98,8 @@ pub struct Scenario {
     pub file: ScenarioFile,
     /// The final model configuration.
     pub model: ModelConfig,
+    /// The folder relative paths in the scenario (plant files, CSV inputs) resolve against.
+    pub base_dir: PathBuf,
 }
 
 impl Scenario {
@@ -190,6 +201,7 @@ pub fn load(path: Option<&Path>, sets: &[String]) -> anyhow::Result<Scenario> {
         source,
         file,
         model,
+        base_dir,
     })
 }
 

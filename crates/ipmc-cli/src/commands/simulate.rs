@@ -156,6 +156,109 @@ fn log_mcap(log: &mut McapLog, kind: ModelKind, s: &Sample) -> anyhow::Result<()
     Ok(())
 }
 
+/// The extra columns of a closed-loop run.
+const CONTROL_COLUMNS: [&str; 4] = ["speed_ref_mps", "heading_ref_rad", "amplitude_v", "bias_v"];
+
+/// Runs the scenario's controller against the simulated vehicle (ch 5, 6, 8): the same
+/// `Controller::step` code that `ipmc drive` runs against the real vehicle.
+fn run_closed_loop(
+    sc: &Scenario,
+    args: &Args,
+    mut csv: Option<TableWriter>,
+    mut mcap: Option<McapLog>,
+) -> anyhow::Result<ExitCode> {
+    use ipmc_control::closed_loop::{self, SimVehicle};
+    use ipmc_control::plant::{LinearPlant, LinearPlantConfig};
+    use ipmc_control::reference::ReferenceSchedule;
+    let ctrl_cfg = sc.file.controller.as_ref().expect("checked by the caller");
+    let mut controller = ctrl_cfg.build_with("controller", |path: &std::path::Path| {
+        let full = sc.base_dir.join(path);
+        let cfg: LinearPlantConfig = crate::yaml::load_yaml(&full)?;
+        Ok::<LinearPlant, anyhow::Error>(LinearPlant::from_config(&cfg, "controller.plant")?)
+    })?;
+    let reference = ReferenceSchedule::from_config(&sc.file.reference, "reference")?;
+    let limit_v = sc.file.input.limit_v();
+    let start = Arc::new(ipmc_model::SineDrive {
+        amplitude_v: 0.0,
+        bias_v: 0.0,
+        frequency_hz: 2.0,
+        limit_v,
+    });
+    let sim = Simulator::new(&sc.model, vec![], &sc.file.solver, start)?;
+    let mut vehicle = SimVehicle::new(sim, limit_v);
+    let dt_out = 1.0 / sc.file.output.sample_rate_hz;
+    let mut next_out = 0.0;
+    let mut samples: Vec<Sample> = Vec::new();
+    let mut write_err: Option<anyhow::Error> = None;
+    let started = Instant::now();
+    let record = closed_loop::run(
+        &mut vehicle,
+        controller.as_mut(),
+        &reference,
+        &sc.file.closed_loop,
+        sc.file.duration_s,
+        &mut |s: &Sample, r, c| {
+            if s.t_s + 1e-9 < next_out {
+                return;
+            }
+            next_out += dt_out;
+            let mut row = vehicle_row(s);
+            row.extend([r.speed_ref_mps, r.heading_ref_rad, c.amplitude_v, c.bias_v]);
+            if let Some(w) = csv.as_mut() {
+                if let Err(e) = w.write_row(&row) {
+                    write_err.get_or_insert(e.into());
+                }
+            }
+            if let Some(log) = mcap.as_mut() {
+                let res = log_mcap(log, ModelKind::Vehicle, s).and_then(|_| {
+                    log.scalars(
+                        "/control",
+                        s.t_s,
+                        &[
+                            ("speed_ref_mps", r.speed_ref_mps),
+                            ("heading_ref_rad", r.heading_ref_rad),
+                            ("amplitude_v", c.amplitude_v),
+                            ("bias_v", c.bias_v),
+                        ],
+                    )
+                    .map_err(anyhow::Error::from)
+                });
+                if let Err(e) = res {
+                    write_err.get_or_insert(e);
+                }
+            }
+            samples.push(s.clone());
+        },
+    );
+    let wall = started.elapsed();
+    let csv_result = csv.map(|w| w.finish());
+    let mcap_result = mcap.as_mut().map(|m| m.finish());
+    let record = record.map_err(|e| anyhow::anyhow!("closed-loop run of {}: {e}", sc.name()))?;
+    if let Some(e) = write_err {
+        return Err(e);
+    }
+    if let Some(r) = csv_result {
+        r?;
+    }
+    if let Some(r) = mcap_result {
+        r?;
+    }
+    let summary = Summary::from_samples(&samples, 2.0, wall, vehicle.simulator().stats());
+    print_summary(sc, &summary, args, &samples);
+    let metrics = ipmc_control::metrics::compute(&record);
+    println!("{}", metrics.table());
+    if let Some(p) = &args.out {
+        let mpath = p.with_extension("metrics.json");
+        std::fs::write(&mpath, serde_json::to_string_pretty(&metrics)?)
+            .map_err(|e| anyhow::anyhow!("writing {}: {e}", mpath.display()))?;
+        println!("  metrics   {}", mpath.display());
+    }
+    if let Some(p) = &args.svg {
+        crate::svg::save_svg(p, &overview_svg(sc, &samples))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Runs `ipmc simulate`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut sc = scenario::load(args.scenario.as_deref(), &args.sets)?;
@@ -167,10 +270,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let kind = sc.model.kind;
     let n = sc.model.elements;
-    let columns: Vec<String> = match kind {
+    let mut columns: Vec<String> = match kind {
         ModelKind::Vehicle => VEHICLE_COLUMNS.iter().map(|s| s.to_string()).collect(),
         ModelKind::Cantilever => cantilever_columns(n),
     };
+    if sc.file.controller.is_some() {
+        if kind != ModelKind::Vehicle {
+            anyhow::bail!(
+                "{}: a `controller:` needs `model.kind: vehicle` (a clamped strip has no speed or heading)",
+                sc.source
+            );
+        }
+        columns.extend(CONTROL_COLUMNS.iter().map(|s| s.to_string()));
+    }
     let column_refs: Vec<&str> = columns.iter().map(String::as_str).collect();
     let mut csv = match &args.out {
         Some(p) => Some(
@@ -203,6 +315,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => Arc::new(sc.file.input.clone()),
     };
     let frequency_hz = input.frequency_hz().unwrap_or(2.0);
+    if sc.file.controller.is_some() {
+        return run_closed_loop(&sc, &args, csv, mcap);
+    }
     let mut sim = Simulator::new(&sc.model, vec![], &sc.file.solver, input)?;
     let rate = sc.file.output.sample_rate_hz;
     let duration = sc.file.duration_s;
