@@ -578,7 +578,7 @@ fn run(
             let excess0 = base_held / n_held - 1.0;
             let excess1 = b.heldout_ssr / n_held - 1.0;
             let bound = noise_bound(f_eff * n_held, ctx.obs.len() as f64);
-            excess1 <= bound || excess1 <= (1.0 - options.explained_fraction) * excess0.max(0.0)
+            excess1 <= bound || excess1 <= (1.0 - options.explained_fraction) * excess0
         });
         let fitted_kinds: Vec<EffectKind> = scored.iter().flat_map(|s| s.fitted.kinds()).collect();
         let limit = if explains {
@@ -717,7 +717,6 @@ fn run(
         .map(|b| scored[b].fitted.eval.raw.clone())
         .unwrap_or_else(|| base_eval.raw.clone());
     let mut joint_notes = Vec::new();
-    let mut second_confusable: Vec<String> = Vec::new();
     while !selected.is_empty() && selected.len() < options.max_effects {
         let ctx_ref = &ctx;
         let last = selected
@@ -846,15 +845,6 @@ fn run(
         if !ok {
             break;
         }
-        // Alternatives for the added effect that fit as well.
-        let f_eff = ctx.effective_fraction(&best_joint.fitted.eval.raw, Some(false));
-        for (other, _) in joint_scored.iter().skip(1) {
-            if (other.heldout_ssr - best_joint.heldout_ssr) * f_eff < options.confusable_margin {
-                if let Some(k) = other.fitted.kinds().last() {
-                    second_confusable.push(k.name().to_string());
-                }
-            }
-        }
         current_train = best_joint.train_ssr;
         current_held = best_joint.heldout_ssr;
         current_raw = best_joint.fitted.eval.raw.clone();
@@ -894,16 +884,11 @@ fn run(
     let gap_before = (base_held / n_held).sqrt();
     let gap_after = (final_held / n_held).sqrt();
     let selected_names: Vec<String> = final_configs.iter().map(|c| c.name().to_string()).collect();
-    let mut confusable_names: Vec<String> = confusable
+    let confusable_names: Vec<String> = confusable
         .iter()
         .flat_map(|&i| scored[i].fitted.kinds())
         .map(|k| k.name().to_string())
         .collect();
-    for k in &second_confusable {
-        if !confusable_names.contains(k) && !selected_names.contains(k) {
-            confusable_names.push(k.clone());
-        }
-    }
     let confidence = best_index.map(|b| boot.p_best[b + 1]).unwrap_or(0.0);
     let partial = scored.first().map(|s| {
         format!(

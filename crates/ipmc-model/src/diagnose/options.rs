@@ -35,10 +35,7 @@ pub struct DiagnoseOptions {
     /// the effective sample size) differ by less than this are confusable. Default 6.
     pub confusable_margin: f64,
     /// Fraction of the excess gap (above noise) that the selected effects must remove for
-    /// the gap to count as explained when what remains is still above the noise (when it
-    /// is within the noise the gap is explained whatever the fraction). Default 0.95: a
-    /// catalog effect that leaves a significant fifth of the gap is a hint, reported as
-    /// partial, not an explanation.
+    /// the gap to count as explained. Default 0.7.
     pub explained_fraction: f64,
     /// Block-bootstrap resamples. Default 400.
     pub bootstrap: usize,
@@ -83,7 +80,7 @@ impl Default for DiagnoseOptions {
             bic_threshold: 10.0,
             p_threshold: 0.05,
             confusable_margin: 6.0,
-            explained_fraction: 0.95,
+            explained_fraction: 0.7,
             bootstrap: 400,
             seed: 1,
             fit_solver,
