@@ -371,8 +371,9 @@ fn channel_sigma(obs: &Observations, raw: &[f64], ci: usize, drive_hz: f64) -> f
     est.unwrap_or(floor).max(floor)
 }
 
-/// Twice the 63 % rise time of the scenario's response to its first drive segment: the
-/// period-mean speed of a vehicle, the tip deflection of a strip.
+/// Twice the 63 % rise time of the scenario's response to its first drive segment (the
+/// period-mean speed of a vehicle, the tip deflection of a strip), at most half the
+/// shortest drive segment so that every segment keeps a steady part.
 fn transient_estimate(exp: &Experiment, traj: &Trajectory) -> f64 {
     let changes = exp.input_changes();
     let end = changes
@@ -380,6 +381,10 @@ fn transient_estimate(exp: &Experiment, traj: &Trajectory) -> f64 {
         .copied()
         .unwrap_or(traj.end_s())
         .min(traj.end_s());
+    let shortest = changes.windows(2).map(|w| w[1] - w[0]).fold(
+        traj.end_s() - changes.last().copied().unwrap_or(0.0),
+        f64::min,
+    );
     let ch = if exp.is_vehicle() {
         Channel::MeanSpeed
     } else {
@@ -388,7 +393,7 @@ fn transient_estimate(exp: &Experiment, traj: &Trajectory) -> f64 {
     let v0 = traj.value(ch, 0.0);
     let target = (traj.value(ch, end) - v0).abs();
     if !(target > 0.0) {
-        return 5.0;
+        return 5.0_f64.min(0.5 * shortest).max(1.0);
     }
     let dt = traj.step_s();
     let mut t = 0.0;
@@ -398,7 +403,7 @@ fn transient_estimate(exp: &Experiment, traj: &Trajectory) -> f64 {
         }
         t += dt;
     }
-    (2.0 * t).clamp(1.0, 20.0)
+    (2.0 * t).min(0.5 * shortest).clamp(1.0, 20.0)
 }
 
 /// Scores of one fitted candidate.
@@ -578,7 +583,7 @@ fn run(
             let excess0 = base_held / n_held - 1.0;
             let excess1 = b.heldout_ssr / n_held - 1.0;
             let bound = noise_bound(f_eff * n_held, ctx.obs.len() as f64);
-            excess1 <= bound || excess1 <= (1.0 - options.explained_fraction) * excess0
+            excess1 <= bound || excess1 <= (1.0 - options.explained_fraction) * excess0.max(0.0)
         });
         let fitted_kinds: Vec<EffectKind> = scored.iter().flat_map(|s| s.fitted.kinds()).collect();
         let limit = if explains {
@@ -717,6 +722,7 @@ fn run(
         .map(|b| scored[b].fitted.eval.raw.clone())
         .unwrap_or_else(|| base_eval.raw.clone());
     let mut joint_notes = Vec::new();
+    let mut second_confusable: Vec<String> = Vec::new();
     while !selected.is_empty() && selected.len() < options.max_effects {
         let ctx_ref = &ctx;
         let last = selected
@@ -845,6 +851,15 @@ fn run(
         if !ok {
             break;
         }
+        // Alternatives for the added effect that fit as well.
+        let f_eff = ctx.effective_fraction(&best_joint.fitted.eval.raw, Some(false));
+        for (other, _) in joint_scored.iter().skip(1) {
+            if (other.heldout_ssr - best_joint.heldout_ssr) * f_eff < options.confusable_margin {
+                if let Some(k) = other.fitted.kinds().last() {
+                    second_confusable.push(k.name().to_string());
+                }
+            }
+        }
         current_train = best_joint.train_ssr;
         current_held = best_joint.heldout_ssr;
         current_raw = best_joint.fitted.eval.raw.clone();
@@ -884,11 +899,16 @@ fn run(
     let gap_before = (base_held / n_held).sqrt();
     let gap_after = (final_held / n_held).sqrt();
     let selected_names: Vec<String> = final_configs.iter().map(|c| c.name().to_string()).collect();
-    let confusable_names: Vec<String> = confusable
+    let mut confusable_names: Vec<String> = confusable
         .iter()
         .flat_map(|&i| scored[i].fitted.kinds())
         .map(|k| k.name().to_string())
         .collect();
+    for k in &second_confusable {
+        if !confusable_names.contains(k) && !selected_names.contains(k) {
+            confusable_names.push(k.clone());
+        }
+    }
     let confidence = best_index.map(|b| boot.p_best[b + 1]).unwrap_or(0.0);
     let partial = scored.first().map(|s| {
         format!(

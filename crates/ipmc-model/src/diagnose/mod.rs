@@ -40,6 +40,8 @@ mod localize;
 mod noise;
 mod observations;
 mod options;
+#[cfg(test)]
+mod proof_tests;
 mod refine;
 mod report;
 mod screen;
@@ -47,6 +49,7 @@ mod smooth;
 mod spectrum;
 mod split;
 mod stats;
+pub mod validate;
 mod whiteness;
 
 pub use bootstrap::{bootstrap, Bootstrap};
@@ -64,5 +67,6 @@ pub use report::{
     DataSummary, Diagnosis, FrequencyLocation, Localization, RankedEffect, RegimeLocation, Report,
     Runtime, SegmentSpeed, Traces, Verdict, WhitenessLocation,
 };
+pub use screen::probe_count;
 pub use split::Split;
 pub use stats::{chi2_survival, gamma_q};

@@ -35,7 +35,10 @@ pub struct DiagnoseOptions {
     /// the effective sample size) differ by less than this are confusable. Default 6.
     pub confusable_margin: f64,
     /// Fraction of the excess gap (above noise) that the selected effects must remove for
-    /// the gap to count as explained. Default 0.7.
+    /// the gap to count as explained when what remains is still above the noise (when it
+    /// is within the noise the gap is explained whatever the fraction). Default 0.95: a
+    /// catalog effect that leaves a significant fifth of the gap is a hint, reported as
+    /// partial, not an explanation.
     pub explained_fraction: f64,
     /// Block-bootstrap resamples. Default 400.
     pub bootstrap: usize,
@@ -50,7 +53,8 @@ pub struct DiagnoseOptions {
     /// Output rate of the simulated trajectories, Hz. Default 50.
     pub trajectory_rate_hz: f64,
     /// Length of the transient regime after each input change, s; `None` estimates it from
-    /// the scenario's speed rise (twice the 63 % time). Default `None`.
+    /// the scenario's speed rise (twice the 63 % time, at most half the shortest drive
+    /// segment). Default `None`.
     pub transient_s: Option<f64>,
     /// Worker threads; 0 = all cores. Default 0.
     pub threads: usize,
@@ -80,7 +84,7 @@ impl Default for DiagnoseOptions {
             bic_threshold: 10.0,
             p_threshold: 0.05,
             confusable_margin: 6.0,
-            explained_fraction: 0.7,
+            explained_fraction: 0.95,
             bootstrap: 400,
             seed: 1,
             fit_solver,

@@ -83,6 +83,11 @@ pub fn probe_coordinates(p: &FitParameter, primary: bool) -> Vec<f64> {
     }
 }
 
+/// Number of probe simulations the screening runs for `kind`.
+pub fn probe_count(kind: EffectKind) -> usize {
+    probe_configs(kind, &kind.default_config()).len()
+}
+
 /// The probe configurations of `kind`: per fitted parameter, that parameter at its probe
 /// strengths and the others off, with the probe's coordinate; one, the base entry, for an
 /// effect without fitted parameters.

@@ -1,0 +1,159 @@
+//! The proof on withheld effects, in `cargo test`: for every catalog effect a record is
+//! rendered (3 fps camera, 0.5 mm noise, 0.2 s clock offset, 2 % dropped frames) from the
+//! proof experiment with the effect at its weak strength, and diagnosed from the
+//! experiment without it. The verdict must name the effect (or a confusable group that
+//! contains it); a record without effect must give `none`, one with the tank slosh (not in
+//! the catalog) `unexplained`. The probe runs of the experiment are shared by all tests,
+//! and each diagnosis runs on one thread, so the test harness runs them side by side. The
+//! full matrix (two strengths, three seeds and offsets, pairs) is `ipmc diagnose
+//! --validate` (docs/diagnose-validation.md).
+
+use std::sync::OnceLock;
+
+use super::validate::{
+    proof_experiment, proof_options, render_case, truth_config, Case, TankSlosh, Truth,
+};
+use super::{diagnose_prepared, horizon_for, prepare, DiagnoseOptions, Experiment, NoProgress};
+use super::{Diagnosis, Prepared};
+use crate::effects::EffectKind;
+
+const DURATION_S: f64 = 30.0;
+const SEED: u64 = 7;
+const OFFSET_S: f64 = 0.2;
+
+fn shared() -> &'static (Experiment, Prepared, DiagnoseOptions) {
+    static SHARED: OnceLock<(Experiment, Prepared, DiagnoseOptions)> = OnceLock::new();
+    SHARED.get_or_init(|| {
+        let exp = proof_experiment(DURATION_S);
+        let opts = proof_options(20.0, 2);
+        let case = Case {
+            label: "horizon".into(),
+            truth: Truth::None,
+            seed: SEED,
+            offset_s: OFFSET_S,
+        };
+        let (data, _) = render_case(&exp, &case, DURATION_S).expect("render");
+        let horizon = horizon_for(&exp, &data, &opts) + 1.0;
+        let prepared = prepare(&exp, horizon, &opts, &NoProgress).expect("prepare");
+        (exp, prepared, opts)
+    })
+}
+
+fn diagnose_case(truth: Truth) -> Diagnosis {
+    let (exp, prepared, opts) = shared();
+    let case = Case {
+        label: "test".into(),
+        truth,
+        seed: SEED,
+        offset_s: OFFSET_S,
+    };
+    let (data, _) = render_case(exp, &case, DURATION_S).expect("render");
+    let opts = DiagnoseOptions {
+        threads: 1,
+        ..opts.clone()
+    };
+    diagnose_prepared(exp, prepared, &data, &opts, &NoProgress).expect("diagnose")
+}
+
+fn check_named(kind: EffectKind) {
+    let d = diagnose_case(Truth::Effects(vec![truth_config(kind, -0.6)]));
+    let v = &d.report.verdict;
+    let named = v.effect == kind.name()
+        || (v.confusable && v.confusable_with.iter().any(|c| c == kind.name()));
+    assert!(
+        named,
+        "{} injected, verdict {} (confusable with {:?}), ranking {:?}",
+        kind.name(),
+        v.effect,
+        v.confusable_with,
+        d.report
+            .ranking
+            .iter()
+            .take(4)
+            .map(|r| (r.effect.clone(), r.heldout_gap_after))
+            .collect::<Vec<_>>()
+    );
+    // The gap shrinks to about the noise, and the clock offset is found.
+    assert!(
+        v.gap_after < 1.3,
+        "{}: gap after {}",
+        kind.name(),
+        v.gap_after
+    );
+    assert!(
+        v.shrink_pct > 20.0,
+        "{}: shrink {}",
+        kind.name(),
+        v.shrink_pct
+    );
+    assert!(
+        (d.report.alignment.offset_after_s - OFFSET_S).abs() < 0.06,
+        "{}: offset {}",
+        kind.name(),
+        d.report.alignment.offset_after_s
+    );
+}
+
+macro_rules! named {
+    ($($test:ident => $kind:expr),* $(,)?) => {
+        $(
+            #[test]
+            fn $test() {
+                check_named($kind);
+            }
+        )*
+    };
+}
+
+named! {
+    names_yaw_damping => EffectKind::YawDamping,
+    names_tether_drag => EffectKind::TetherDrag,
+    names_wall_effect => EffectKind::WallEffect,
+    names_surface_resistance => EffectKind::SurfaceResistance,
+    names_added_mass => EffectKind::AddedMass,
+    names_reactive_thrust => EffectKind::ReactiveThrust,
+    names_supply_sag => EffectKind::SupplySag,
+    names_pwm_drive => EffectKind::PwmDrive,
+    names_current_limit => EffectKind::CurrentLimit,
+    names_moment_gain => EffectKind::MomentGain,
+    names_fin_drag_scale => EffectKind::FinDragScale,
+    names_head_drag_scale => EffectKind::HeadDragScale,
+    names_relaxation_time => EffectKind::RelaxationTime,
+    names_fin_stiffness_scale => EffectKind::FinStiffnessScale,
+}
+
+#[test]
+fn every_catalog_effect_has_a_test() {
+    // The list above must follow the catalog.
+    assert_eq!(EffectKind::ALL.len(), 14);
+}
+
+#[test]
+fn no_effect_gives_none() {
+    let d = diagnose_case(Truth::None);
+    let v = &d.report.verdict;
+    assert_eq!(v.effect, "none", "{}", v.summary);
+    assert!(v.gap_before < 1.3, "{}", v.gap_before);
+    assert!(d.report.fitted_effects.is_empty());
+}
+
+#[test]
+fn an_effect_outside_the_catalog_is_unexplained() {
+    let d = diagnose_case(Truth::Withheld(TankSlosh {
+        force_n: 5e-6,
+        period_s: 12.0,
+    }));
+    let v = &d.report.verdict;
+    assert_eq!(v.effect, "unexplained", "{}", v.summary);
+    assert!(v.effects.is_empty());
+    // It says where the gap lies: the sway of the head, in y.
+    let top = d
+        .report
+        .localization
+        .channels
+        .iter()
+        .max_by(|a, b| a.share_pct.total_cmp(&b.share_pct))
+        .map(|c| c.channel.clone());
+    assert_eq!(top.as_deref(), Some("y_m"));
+    assert!(!v.remaining.is_empty());
+}
