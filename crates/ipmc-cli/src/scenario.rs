@@ -78,6 +78,11 @@ pub struct ScenarioFile {
     /// Integrator settings.
     #[serde(default)]
     pub solver: SolverOptions,
+    /// Extra physical effects from the catalog (`kind: yaw_damping`, `tether_drag`,
+    /// `wall_effect`, `pwm_drive`, ...; docs/diagnose.md lists them with their fields and
+    /// units). Default: none, the seed's model as it is.
+    #[serde(default)]
+    pub effects: Vec<ipmc_model::effects::EffectConfig>,
     /// A speed and heading controller (ch 5, 6, 8); without it the run is open loop.
     #[serde(default)]
     pub controller: Option<ipmc_control::ControllerConfig>,
@@ -181,6 +186,10 @@ pub fn load(path: Option<&Path>, sets: &[String]) -> anyhow::Result<Scenario> {
         };
         return Err(locate(&field, e.to_string()));
     }
+    for (k, e) in file.effects.iter().enumerate() {
+        e.validate(&format!("effects[{k}]"))
+            .map_err(|err| locate(&format!("effects[{k}]"), err.to_string()))?;
+    }
     if let Some(segs) = &file.segments {
         if segs.len() != model.elements {
             return Err(locate(
@@ -272,11 +281,9 @@ fn apply_set(tree: &mut Value, set: &str) -> anyhow::Result<()> {
             Step::Key(name) => {
                 let map = match node {
                     Value::Mapping(m) => m,
-                    _ => {
-                        return Err(anyhow!(
+                    _ => return Err(anyhow!(
                         "--set `{set}`: cannot set `{name}` inside a value that is not a section"
-                    ))
-                    }
+                    )),
                 };
                 let k = Value::from(name);
                 if i == last {
