@@ -281,9 +281,11 @@ fn apply_set(tree: &mut Value, set: &str) -> anyhow::Result<()> {
             Step::Key(name) => {
                 let map = match node {
                     Value::Mapping(m) => m,
-                    _ => return Err(anyhow!(
+                    _ => {
+                        return Err(anyhow!(
                         "--set `{set}`: cannot set `{name}` inside a value that is not a section"
-                    )),
+                    ))
+                    }
                 };
                 let k = Value::from(name);
                 if i == last {
