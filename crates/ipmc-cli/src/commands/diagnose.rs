@@ -1,12 +1,203 @@
-//! `ipmc diagnose` (being written; see the issue tracker).
+//! `ipmc diagnose`: where a measured record departs from the scenario's simulation, which
+//! effect of the catalog explains it, and how far the gap shrinks once it is added
+//! (`ipmc_model::diagnose`; method in docs/diagnose.md).
+//!
+//! Also `--validate`, the proof on withheld effects: data rendered from scenarios with
+//! each catalog effect (and with none, two at once, and an effect outside the catalog)
+//! diagnosed from the scenario without it, written to docs/diagnose-validation.md.
 
+mod html;
+mod load;
+mod measure_out;
+mod summary;
+mod validate;
+
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::Context;
+use ipmc_model::diagnose::{diagnose, DiagnoseOptions, Progress as DiagnoseProgress};
+use ipmc_model::effects::EffectKind;
+
+pub use measure_out::{parse_measure_specs, write_measured};
+
+use crate::progress::Progress;
 
 /// Options of `ipmc diagnose`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(after_help = "Examples:
+  ipmc simulate run.yaml --measure camera:fps=3,noise_mm=0.5,offset_s=0.2 --measure-out tank.csv
+  ipmc diagnose --scenario scenarios/vehicle-4v.yaml --real tank.csv --html report.html --json report.json
+  ipmc diagnose --scenario s.yaml --real tank.csv --effect-param wall_effect.offset_m=0.12
+  ipmc diagnose --scenario s.yaml --real tank.csv --candidates yaw_damping,tether_drag,wall_effect
+  ipmc diagnose --validate                  # the full proof matrix -> docs/diagnose-validation.md
+
+The record is a CSV with `t_s` and any of x_m, y_m, heading_rad, speed_mps, mean_speed_mps,
+tip_x_m, tip_y_m, current_a, force_n, voltage_v; empty cells are missing values, `#` lines
+are comments, sampling may be irregular. The verdict is a catalog effect, `none` (the gap
+is within the noise) or `unexplained`. Method: docs/diagnose.md.")]
+pub struct Args {
+    /// Scenario YAML describing the experiment (vehicle or strip, input).
+    #[arg(long, value_name = "FILE", required_unless_present = "validate")]
+    pub scenario: Option<PathBuf>,
+    /// Measured record (CSV with `t_s` and measured channels).
+    #[arg(long, value_name = "FILE", required_unless_present = "validate")]
+    pub real: Option<PathBuf>,
+    /// Write the JSON report.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write the HTML report (one self-contained file with plots).
+    #[arg(long, value_name = "FILE")]
+    pub html: Option<PathBuf>,
+    /// Override a scenario field, e.g. `--set model.elements=3` (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub sets: Vec<String>,
+    /// Fixed value of a candidate effect's field, e.g. `wall_effect.offset_m=0.12` or
+    /// `pwm_drive.update_rate_hz=20` (repeatable); the fitted fields start from it.
+    #[arg(long = "effect-param", value_name = "KIND.FIELD=VALUE")]
+    pub effect_params: Vec<String>,
+    /// Consider only these catalog effects (comma separated). Default: all that apply.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub candidates: Vec<String>,
+    /// Largest clock offset between the record and the drive searched, s.
+    #[arg(long, default_value_t = 2.0, value_name = "S")]
+    pub max_offset: f64,
+    /// Alternating time blocks (even ones train the fits, odd ones score them).
+    #[arg(long, default_value_t = 6, value_name = "N")]
+    pub blocks: usize,
+    /// Largest number of effects selected together.
+    #[arg(long, default_value_t = 2, value_name = "N")]
+    pub max_effects: usize,
+    /// Worker threads (0: all cores).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub jobs: usize,
+    /// Seed of the block bootstrap.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub seed: u64,
+    /// Print the verdict line only.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Run the validation matrix (every catalog effect at two strengths, several noise
+    /// seeds and offsets, two effects at once, no effect, an effect outside the catalog,
+    /// the seed's own reported curves, and the 60 s whole-catalog benchmark).
+    #[arg(long)]
+    pub validate: bool,
+    /// With `--validate`: one noise seed per case instead of three (about a third of the
+    /// time).
+    #[arg(long, requires = "validate")]
+    pub quick: bool,
+    /// With `--validate`: where the results go.
+    #[arg(
+        long,
+        value_name = "FILE",
+        default_value = "docs/diagnose-validation.md"
+    )]
+    pub validation_out: PathBuf,
+}
+
+/// A progress bar fed by the diagnosis's worker threads.
+struct Bar {
+    bar: Progress,
+    done: AtomicUsize,
+}
+
+impl DiagnoseProgress for Bar {
+    fn stage(&self, name: &str, _steps: usize) {
+        self.bar.set_message(name.to_string());
+    }
+
+    fn step(&self) {
+        self.done.fetch_add(1, Ordering::Relaxed);
+        self.bar.inc(1);
+    }
+}
+
+/// The options of a diagnosis from the command line.
+fn options(args: &Args) -> anyhow::Result<DiagnoseOptions> {
+    let o = DiagnoseOptions {
+        max_offset_s: args.max_offset,
+        blocks: args.blocks,
+        max_effects: args.max_effects,
+        threads: args.jobs,
+        seed: args.seed,
+        candidates: load::candidates(&args.candidates)?,
+        candidate_bases: load::effect_params(&args.effect_params)?,
+        ..DiagnoseOptions::default()
+    };
+    o.validate().map_err(|e| {
+        let flag = match &e {
+            ipmc_model::diagnose::DiagnoseError::Option { field, .. } => match field.as_str() {
+                "max_offset_s" => "--max-offset",
+                "blocks" => "--blocks",
+                "max_effects" => "--max-effects",
+                _ => "an option",
+            },
+            _ => "an option",
+        };
+        anyhow::anyhow!("{flag}: {e}")
+    })?;
+    Ok(o)
+}
 
 /// Runs `ipmc diagnose`.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`ipmc diagnose` is not available in this build yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if args.validate {
+        return validate::run(&args);
+    }
+    let (Some(scenario_path), Some(real_path)) = (&args.scenario, &args.real) else {
+        anyhow::bail!("give --scenario FILE and --real FILE (or --validate)");
+    };
+    let opts = options(&args)?;
+    let (_sc, exp) = load::experiment(scenario_path, &args.sets)?;
+    let data = load::record(real_path)?;
+    let probes: usize = EffectKind::ALL
+        .iter()
+        .filter(|k| k.applicable(&exp.model).is_ok())
+        .map(|k| ipmc_model::diagnose::probe_count(*k))
+        .sum();
+    let bar = Bar {
+        bar: Progress::new((probes + 45) as u64, "diagnosing (simulations)"),
+        done: AtomicUsize::new(0),
+    };
+    let result = diagnose(&exp, &data, &opts, &bar);
+    bar.bar.finish();
+    let d = result.with_context(|| {
+        format!(
+            "diagnosing {} against {}",
+            real_path.display(),
+            scenario_path.display()
+        )
+    })?;
+    let data_name = real_path.display().to_string();
+    if args.quiet {
+        println!(
+            "{} {:.1}",
+            d.report.verdict.effect, d.report.verdict.shrink_pct
+        );
+    } else {
+        print!("{}", summary::text(&d.report, &data_name));
+    }
+    let mut wrote = Vec::new();
+    if let Some(p) = &args.json {
+        let mut v = serde_json::to_value(&d.report)?;
+        if let serde_json::Value::Object(m) = &mut v {
+            m.insert(
+                "yaml_snippet".into(),
+                serde_json::Value::String(summary::yaml_snippet(&d.report.fitted_effects)),
+            );
+        }
+        std::fs::write(p, serde_json::to_string_pretty(&v)? + "\n")
+            .with_context(|| format!("writing {}", p.display()))?;
+        wrote.push(p.display().to_string());
+    }
+    if let Some(p) = &args.html {
+        std::fs::write(p, html::page(&d, &data_name))
+            .with_context(|| format!("writing {}", p.display()))?;
+        wrote.push(p.display().to_string());
+    }
+    if !wrote.is_empty() && !args.quiet {
+        println!("  wrote     {}", wrote.join(", "));
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -47,6 +47,15 @@ pub struct Args {
     /// Print only the summary's numbers, no banner.
     #[arg(long)]
     pub quiet: bool,
+    /// Also render what a rig would record (repeatable), e.g.
+    /// `camera:fps=3,noise_mm=0.5,offset_s=0.2,drop=0.02,seed=7`, `tip:fps=2,noise_mm=0.2`,
+    /// `current:fps=50,noise_ma=1` (keys in docs/diagnose.md).
+    #[arg(long = "measure", value_name = "SPEC")]
+    pub measure: Vec<String>,
+    /// Where the rendered record goes. Default: beside `--out` as `<stem>.measured.csv`,
+    /// else `measured.csv` in the current directory.
+    #[arg(long, value_name = "FILE")]
+    pub measure_out: Option<PathBuf>,
 }
 
 /// The columns written for a vehicle run.
@@ -166,6 +175,7 @@ fn run_closed_loop(
     args: &Args,
     mut csv: Option<TableWriter>,
     mut mcap: Option<McapLog>,
+    effects: Vec<Arc<dyn ipmc_model::effects::Effect>>,
 ) -> anyhow::Result<ExitCode> {
     use ipmc_control::closed_loop::{self, SimVehicle};
     use ipmc_control::plant::{LinearPlant, LinearPlantConfig};
@@ -184,7 +194,7 @@ fn run_closed_loop(
         frequency_hz: 2.0,
         limit_v,
     });
-    let sim = Simulator::new(&sc.model, vec![], &sc.file.solver, start)?;
+    let sim = Simulator::new(&sc.model, effects, &sc.file.solver, start)?;
     let mut vehicle = SimVehicle::new(sim, limit_v);
     let dt_out = 1.0 / sc.file.output.sample_rate_hz;
     let mut next_out = 0.0;
@@ -268,6 +278,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         sc.file.duration_s = d;
     }
+    let specs = crate::commands::diagnose::parse_measure_specs(&args.measure)?;
     let kind = sc.model.kind;
     let n = sc.model.elements;
     let mut columns: Vec<String> = match kind {
@@ -315,10 +326,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => Arc::new(sc.file.input.clone()),
     };
     let frequency_hz = input.frequency_hz().unwrap_or(2.0);
+    let effects = ipmc_model::effects::build_effects(
+        &sc.file.effects,
+        &ipmc_model::effects::BuildContext {
+            model: &sc.model,
+            horizon_s: sc.file.duration_s,
+        },
+    )?;
+    let input = ipmc_model::effects::wrap_source(&effects, input);
     if sc.file.controller.is_some() {
-        return run_closed_loop(&sc, &args, csv, mcap);
+        // The controller sets the drive itself, so effects that wrap the voltage source
+        // (pwm_drive, supply_sag) act only through their force and voltage hooks here.
+        return run_closed_loop(&sc, &args, csv, mcap, effects);
     }
-    let mut sim = Simulator::new(&sc.model, vec![], &sc.file.solver, input)?;
+    let mut sim = Simulator::new(&sc.model, effects, &sc.file.solver, input)?;
     let rate = sc.file.output.sample_rate_hz;
     let duration = sc.file.duration_s;
     let mut samples: Vec<Sample> = Vec::with_capacity((duration * rate) as usize + 2);
@@ -386,6 +407,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let summary = Summary::from_samples(&samples, frequency_hz, wall, sim.stats());
     print_summary(&sc, &summary, &args, &samples);
+    if !specs.is_empty() {
+        crate::commands::diagnose::write_measured(
+            &specs,
+            args.measure_out.as_deref(),
+            args.out.as_deref(),
+            &sc,
+            &samples,
+        )?;
+    }
     if let Some(p) = &args.svg {
         let svg = overview_svg(&sc, &samples);
         crate::svg::save_svg(p, &svg)?;
