@@ -1,94 +1,274 @@
-//! `ipmc bench`: the simulator's speed benchmark. Runs the embedded default scenario (the
-//! Table 4.1-4.3 vehicle, 4 V, 2 Hz, 60 s) for n = 2, 3, 4 elements on one thread and
-//! reports the real-time factor and the cost growth with n, measured in one run so the
-//! ratios are comparable on a noisy machine.
+//! `ipmc bench`: the simulator's speed benchmark (issue 2, "Performance"). Runs the
+//! embedded default scenario (the Table 4.1-4.3 vehicle, 4 V, 2 Hz, 60 s) for n = 2, 3, 4
+//! elements at one or more tolerances on one thread, and reports the work counts, the
+//! real-time factor and the cost growth with n, all measured in one run so that the ratios
+//! are comparable on a noisy machine.
+//!
+//! Two clocks are read: wall time, and the CPU time of the benchmarking thread (Linux
+//! `/proc/thread-self/schedstat`), which does not count the time other processes take
+//! the core away. On an idle core both agree; on a loaded one only the CPU time is
+//! reproducible. The step and right-hand-side counts are exact and do not depend on the
+//! machine at all.
 
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use ipmc_model::sim;
 
+use crate::progress::Progress;
 use crate::scenario;
+
+/// The real-time factor the issue asks for at n = 2 and rtol 1e-6.
+const TARGET_RTF: f64 = 1000.0;
+/// The largest cost growth from the first to the last element count the issue allows.
+const TARGET_GROWTH: f64 = 4.0;
 
 /// Options of `ipmc bench`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
   cargo run --release -p ipmc-cli -- bench
-  ipmc bench --rtol 1e-4 --elements 2,3,4,5 --repeat 3")]
+  ipmc bench --rtol 1e-6 --elements 2,3,4,5 --repeat 5
+  ipmc bench --rtol 1e-3 --max-step 0.05 --duration 20
+
+The table gives, per tolerance and element count: accepted and rejected steps,
+right-hand sides and Jacobians (exact counts), wall and thread-CPU seconds (best of
+--repeat runs), the real-time factor by wall and by CPU time, the CPU-time growth
+against the first element count, and the run's net speed (mm/s) so that a faster setting
+can be judged by what it costs in accuracy. Build with --release: a debug build is
+about 20 times slower.")]
 pub struct Args {
-    /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-6)]
-    pub rtol: f64,
+    /// Relative tolerances of the integrator, comma separated; each gets its own table.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1e-6, 1e-4])]
+    pub rtol: Vec<f64>,
     /// Element counts to run, comma separated.
     #[arg(long, value_delimiter = ',', default_values_t = vec![2usize, 3, 4])]
     pub elements: Vec<usize>,
-    /// Runs per element count; the fastest is reported (the machine is shared and noisy).
-    #[arg(long, default_value_t = 2)]
+    /// Runs per setting; the fastest is reported (the machine is shared and noisy).
+    #[arg(long, default_value_t = 3)]
     pub repeat: usize,
     /// Simulated duration, s.
     #[arg(long, default_value_t = 60.0)]
     pub duration: f64,
+    /// Largest integrator step, s (default: the scenario's, 0.01).
+    #[arg(long)]
+    pub max_step: Option<f64>,
+}
+
+/// One measured setting.
+#[derive(Debug, Clone)]
+struct Measured {
+    wall: Duration,
+    cpu: Option<Duration>,
+    run: sim::Run,
+}
+
+impl Measured {
+    /// CPU time when the platform reports it, wall time otherwise.
+    fn cost_s(&self) -> f64 {
+        self.cpu.unwrap_or(self.wall).as_secs_f64()
+    }
 }
 
 /// Runs `ipmc bench`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if args.repeat == 0 || args.elements.is_empty() {
-        anyhow::bail!("--repeat must be at least 1 and --elements must name at least one count");
+    if args.repeat == 0 {
+        anyhow::bail!("--repeat must be at least 1 (3 is the default)");
+    }
+    if args.elements.is_empty() || args.elements.contains(&0) {
+        anyhow::bail!(
+            "--elements must name at least one element count, each at least 1 (for example 2,3,4)"
+        );
+    }
+    if args.rtol.is_empty() {
+        anyhow::bail!("--rtol must name at least one tolerance (for example 1e-6,1e-4)");
+    }
+    if !(args.duration.is_finite() && args.duration > 0.0) {
+        anyhow::bail!(
+            "--duration must be a positive number of seconds, got {}",
+            args.duration
+        );
     }
     if cfg!(debug_assertions) {
         eprintln!("note: this is a debug build; run `cargo run --release -p ipmc-cli -- bench` for numbers worth reporting");
     }
     let base = scenario::load(None, &[])?;
+    let cpu_clock = thread_cpu_time().is_some();
     println!(
-        "ipmc bench: {} for {:.0} s at rtol {:e}, best of {} runs, one thread",
+        "ipmc bench: {}, {:.0} s simulated, best of {} runs, one thread{}",
         base.name(),
         args.duration,
-        args.rtol,
-        args.repeat
+        args.repeat,
+        if cpu_clock {
+            ""
+        } else {
+            " (no thread CPU clock on this platform: cpu = wall)"
+        }
     );
-    println!(
-        "{:>3} {:>10} {:>10} {:>12} {:>10} {:>9}",
-        "n", "wall_s", "rtf", "steps", "rhs_evals", "vs_first"
-    );
-    let mut first: Option<f64> = None;
-    for &n in &args.elements {
-        let mut cfg = base.model.clone();
-        cfg.elements = n;
+    let total = (args.rtol.len() * args.elements.len() * args.repeat) as u64;
+    let progress = Progress::new(total, "bench");
+    let mut first_rtf: Option<(f64, f64)> = None;
+    let mut growths = Vec::new();
+    // The tables go to standard output once the runs are done (the progress bar owns
+    // standard error meanwhile).
+    let mut lines = Vec::new();
+    for &rtol in &args.rtol {
         let mut solver = base.file.solver.clone();
-        solver.rtol = args.rtol;
-        let mut best: Option<sim::Run> = None;
-        for _ in 0..args.repeat {
-            let r = sim::run(
-                &cfg,
-                vec![],
-                &solver,
-                Arc::new(base.file.input.clone()),
-                args.duration,
-                base.file.output.sample_rate_hz,
-                &mut |_| {},
-            )?;
-            if best.as_ref().map(|b| r.wall < b.wall).unwrap_or(true) {
-                best = Some(r);
+        solver.rtol = rtol;
+        if let Some(h) = args.max_step {
+            solver.max_step_s = h;
+        }
+        solver
+            .validate()
+            .map_err(|e| anyhow::anyhow!("--rtol {rtol:e} / --max-step: {e}"))?;
+        lines.push(format!(
+            "\nrtol {rtol:e}, max step {} s:",
+            solver.max_step_s
+        ));
+        lines.push(format!(
+            "{:>3} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>10}",
+            "n",
+            "steps",
+            "rejects",
+            "rhs",
+            "jacs",
+            "wall_s",
+            "cpu_s",
+            "rtf_wall",
+            "rtf_cpu",
+            "growth",
+            "speed_mm/s"
+        ));
+        let mut first_cost: Option<f64> = None;
+        for &n in &args.elements {
+            let mut cfg = base.model.clone();
+            cfg.elements = n;
+            let mut best: Option<Measured> = None;
+            for _ in 0..args.repeat {
+                let cpu0 = thread_cpu_time();
+                let start = Instant::now();
+                let run = sim::run(
+                    &cfg,
+                    vec![],
+                    &solver,
+                    Arc::new(base.file.input.clone()),
+                    args.duration,
+                    base.file.output.sample_rate_hz,
+                    &mut |_| {},
+                )
+                .map_err(|e| anyhow::anyhow!("n = {n}, rtol {rtol:e}: {e}"))?;
+                let wall = start.elapsed();
+                let cpu = match (cpu0, thread_cpu_time()) {
+                    (Some(a), Some(b)) => Some(b.saturating_sub(a)),
+                    _ => None,
+                };
+                let m = Measured { wall, cpu, run };
+                if best
+                    .as_ref()
+                    .map(|b| m.cost_s() < b.cost_s())
+                    .unwrap_or(true)
+                {
+                    best = Some(m);
+                }
+                progress.inc(1);
+            }
+            let m = best.expect("at least one run");
+            let cost = m.cost_s();
+            let growth = match first_cost {
+                None => {
+                    first_cost = Some(cost);
+                    1.0
+                }
+                Some(f) => cost / f,
+            };
+            let rtf_wall = args.duration / m.wall.as_secs_f64();
+            let rtf_cpu = args.duration / cost;
+            if first_rtf.is_none() {
+                first_rtf = Some((rtol, rtf_cpu));
+            }
+            let s = &m.run.stats;
+            lines.push(format!(
+                "{:>3} {:>8} {:>7} {:>9} {:>8} {:>8.3} {:>8.3} {:>8.0} {:>8.0} {:>6.2}x {:>10.4}",
+                n,
+                s.steps,
+                s.rejected,
+                s.rhs_evals,
+                s.jacobian_evals,
+                m.wall.as_secs_f64(),
+                cost,
+                rtf_wall,
+                rtf_cpu,
+                growth,
+                m.run.summary.net_speed_mps * 1e3
+            ));
+            if Some(&n) == args.elements.last() && args.elements.len() > 1 {
+                growths.push((rtol, growth));
             }
         }
-        let r = best.expect("at least one run");
-        let wall = r.wall.as_secs_f64();
-        let ratio = match first {
-            None => {
-                first = Some(wall);
-                1.0
-            }
-            Some(f) => wall / f,
-        };
+    }
+    progress.finish();
+    for line in &lines {
+        println!("{line}");
+    }
+    // The issue's targets, stated against what was measured.
+    println!();
+    if let Some((rtol, rtf)) = first_rtf {
         println!(
-            "{:>3} {:>10.3} {:>10.0} {:>12} {:>10} {:>8.2}x",
-            n,
-            wall,
-            args.duration / wall,
-            r.stats.steps,
-            r.stats.rhs_evals,
-            ratio
+            "target: n = {} at rtol {rtol:e} runs at {rtf:.0}x real time (CPU time); the issue asks >= {TARGET_RTF:.0}x at n = 2, rtol 1e-6 ({})",
+            args.elements[0],
+            if rtf >= TARGET_RTF { "met" } else { "not met" }
+        );
+    }
+    for (rtol, g) in growths {
+        println!(
+            "target: cost growth n = {} -> {} at rtol {rtol:e} is {g:.2}x; the issue asks <= {TARGET_GROWTH:.0}x ({})",
+            args.elements[0],
+            args.elements[args.elements.len() - 1],
+            if g <= TARGET_GROWTH { "met" } else { "not met" }
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// CPU time consumed by the calling thread, from Linux's
+/// `/proc/thread-self/schedstat` (nanoseconds on the CPU, first field); `None` where
+/// that file does not exist.
+fn thread_cpu_time() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    parse_schedstat(&text)
+}
+
+/// The first field of a `schedstat` line, nanoseconds.
+fn parse_schedstat(text: &str) -> Option<Duration> {
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(ns))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedstat_first_field_is_cpu_nanoseconds() {
+        assert_eq!(
+            parse_schedstat("123456789 2000 17\n"),
+            Some(Duration::from_nanos(123_456_789))
+        );
+        assert_eq!(parse_schedstat(""), None);
+        assert_eq!(parse_schedstat("x 1 2"), None);
+    }
+
+    #[test]
+    fn thread_cpu_time_advances_with_work() {
+        // On Linux the clock exists and counts this thread's own work.
+        if let Some(a) = thread_cpu_time() {
+            let mut x = 0.0f64;
+            for k in 0..2_000_000 {
+                x += (k as f64).sqrt();
+            }
+            assert!(x > 0.0);
+            let b = thread_cpu_time().expect("the clock stays available");
+            assert!(b > a, "{a:?} -> {b:?}");
+        }
+    }
 }
