@@ -95,6 +95,16 @@ struct SharedSums {
     h_ns: Mat2,
 }
 
+/// An earlier column `k` of an element's block (see `element_end`).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct BlockColumn {
+    v: Vec2,
+    t: f64,
+    own_v: f64,
+    own_g: f64,
+    s: f64,
+}
+
 /// What the Hessian pass needs of an element's end node.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct ElementEnd {
@@ -119,6 +129,7 @@ struct JacobianAssembly<'a> {
     dq: &'a mut [f64],
     dv: &'a mut [f64],
     flags: &'a mut [f64],
+    terms: &'a mut [BlockColumn],
     ends: &'a mut [ElementEnd],
     shared: SharedSums,
     block_v: BlockSums,
@@ -155,9 +166,9 @@ impl RatesVisitor for JacobianAssembly<'_> {
         s.u += w * u;
         s.g += w * g;
         s.df += w * df;
-        s.df_pd += w * df.transpose() * pd;
-        s.df_u += w * df.transpose() * u;
-        s.df_g += w * df.transpose() * g;
+        s.df_pd += w * df.tr_mul(&pd);
+        s.df_u += w * df.tr_mul(&u);
+        s.df_g += w * df.tr_mul(&g);
         s.net += w * net;
         s.h_dd += w * r.lever.dot(&net);
         s.h_u += w * perp(u).dot(&net);
@@ -199,41 +210,42 @@ impl RatesVisitor for JacobianAssembly<'_> {
             (&mut *self.dv, &bv, nj, -2.0 * rho * vt, false),
             (&mut *self.dq, &bq, frame.node_rate, -rho, true),
         ] {
-            let b2 = |k: usize| -> Vec2 {
-                if is_q {
+            // Per earlier column k: sum_p w J_p[a] . X_p[k] = J_node[a] . v_k + s_a t_k
+            // + s_k (J_node[a] . beta + s_a e_beta), with v_k and t_k below.
+            for k in 0..prev {
+                let b2k = if is_q {
                     frame.node_rate_a[k] + vt * frame.node_accel[k]
                 } else {
                     frame.node_rate[k]
-                }
-            };
-            for a in 0..prev {
-                let ja = nj[a];
+                };
+                let b1k = b1[k];
+                let t = &mut self.terms[k];
+                t.v = s.df * b1k + (c * s.w0) * b2k;
+                t.t = s.df_pd.dot(&b1k) + c * s.pd.dot(&b2k);
+                t.own_v = s.df_u.dot(&b1k) + c * s.u.dot(&b2k) + flags[k] * b.u_beta;
+                t.own_g = s.df_g.dot(&b1k) + c * s.g.dot(&b2k) + flags[k] * b.g_beta;
+                t.s = flags[k];
+            }
+            let terms = &self.terms[..prev];
+            for (a, &ja) in nj.iter().enumerate() {
                 let sa = flags[a];
+                let rb = ja.dot(&b.beta) + sa * b.e_beta;
                 let row = &mut out[a * nd..(a + 1) * nd];
-                for k in 0..prev {
-                    let sk = flags[k];
-                    let b1k = b1[k];
-                    let b2k = b2(k);
-                    row[k] += ja.dot(&(s.df * b1k))
-                        + sa * s.df_pd.dot(&b1k)
-                        + c * (s.w0 * ja.dot(&b2k) + sa * s.pd.dot(&b2k))
-                        + sk * (ja.dot(&b.beta) + sa * b.e_beta);
+                for (r, t) in row[..prev].iter_mut().zip(terms) {
+                    *r += ja.dot(&t.v) + sa * t.t + t.s * rb;
                 }
                 row[cv] += ja.dot(&b.xv) + sa * b.e_xv;
                 row[cp] += ja.dot(&b.xg) + sa * b.e_xg;
             }
-            for (own, df_o, s_o, o_beta, o_xv, o_xg) in [
-                (cv, s.df_u, s.u, b.u_beta, b.u_xv, b.u_xg),
-                (cp, s.df_g, s.g, b.g_beta, b.g_xv, b.g_xg),
-            ] {
-                let row = &mut out[own * nd..(own + 1) * nd];
-                for k in 0..prev {
-                    let b2k = b2(k);
-                    row[k] += df_o.dot(&b1[k]) + c * s_o.dot(&b2k) + flags[k] * o_beta;
-                }
-                row[cv] += o_xv;
-                row[cp] += o_xg;
+            let (row_v, row_g) = out[cv * nd..(cp + 1) * nd].split_at_mut(nd);
+            for ((rv, rg), t) in row_v[..prev].iter_mut().zip(&mut row_g[..prev]).zip(terms) {
+                *rv += t.own_v;
+                *rg += t.own_g;
             }
+            row_v[cv] += b.u_xv;
+            row_v[cp] += b.u_xg;
+            row_g[cv] += b.g_xv;
+            row_g[cp] += b.g_xg;
         }
         // The Hessian of the points relative to the element's first node, contracted
         // with their net forces: -s_a s_k d on the angle columns, perp(u), perp(g) between
@@ -293,7 +305,7 @@ impl VehicleModel {
                 nd,
                 mass: &mut self.mass,
                 force: &mut self.force,
-                angle: &mut self.angle_flags,
+                cols: &mut self.cols,
                 sums: ElementSums::default(),
             },
             rho: self.rho_kg_m,
@@ -304,6 +316,7 @@ impl VehicleModel {
             dq: &mut self.jac_dq,
             dv: &mut self.jac_dv,
             flags: &mut self.jac_flags,
+            terms: &mut self.jac_terms,
             ends: &mut self.jac_ends,
             shared: SharedSums::default(),
             block_v: BlockSums::default(),
@@ -348,12 +361,8 @@ impl VehicleModel {
             let d = -fin_offset_m * Vec2::new(q[2].cos(), q[2].sin());
             self.jac_dq[2 * nd + 2] -= d.dot(&beyond);
         }
-        // Mass matrix: symmetrize, add the head.
-        for a in 0..nd {
-            for b in 0..a {
-                self.mass[a * nd + b] = self.mass[b * nd + a];
-            }
-        }
+        // Mass matrix: mirror the upper triangle, add the head.
+        mirror_upper(&mut self.mass, nd);
         if let Some(h) = self.head {
             self.mass[0] += h.mass_kg;
             self.mass[nd + 1] += h.mass_kg;
@@ -377,36 +386,44 @@ impl VehicleModel {
                 }
             }
         }
-        if !cholesky_factor_in_place(&mut self.mass, nd) {
+        if !cholesky_factor(&mut self.mass, nd, &mut self.inv_diag) {
             return false;
         }
-        // Assemble df/dy.
+        // All 2N + n right-hand sides at once, row-major N x K: [dR/dq | dF/dq' | B_e].
+        let k = 2 * nd + n;
+        let rhs = &mut self.jac_rhs;
+        for r in 0..nd {
+            let row = &mut rhs[r * k..(r + 1) * k];
+            row[..nd].copy_from_slice(&self.jac_dq[r * nd..(r + 1) * nd]);
+            row[nd..2 * nd].copy_from_slice(&self.jac_dv[r * nd..(r + 1) * nd]);
+            row[2 * nd..].fill(0.0);
+        }
+        for i in 0..n {
+            // The moment of element i acts on its node-2 slope (eq 3.18) with the mount's
+            // polarity: F[cp] += polarity (b0 z1 + b1 z2).
+            rhs[(hd + 2 * i + 1) * k + 2 * nd + i] = self.polarity;
+        }
+        cholesky_solve_many(&self.mass, nd, &self.inv_diag, rhs, k);
+        // Assemble df/dy (column-major storage).
         jac.fill(0.0);
         let zo = 2 * nd;
+        let dim = jac.nrows();
+        let data = jac.as_mut_slice();
         for i in 0..nd {
-            jac[(i, nd + i)] = 1.0;
+            data[(nd + i) * dim + i] = 1.0;
         }
-        for col in 0..nd {
-            for (block, offset) in [(&self.jac_dq, 0), (&self.jac_dv, nd)] {
-                for r in 0..nd {
-                    self.force[r] = block[r * nd + col];
-                }
-                cholesky_solve_factored(&self.mass, nd, &mut self.force);
-                for r in 0..nd {
-                    jac[(nd + r, offset + col)] = self.force[r];
-                }
+        for r in 0..nd {
+            let row = &rhs[r * k..(r + 1) * k];
+            for (c, v) in row[..2 * nd].iter().enumerate() {
+                data[c * dim + nd + r] = *v;
+            }
+            for (i, e) in self.electro.elements.iter().enumerate() {
+                let y = row[2 * nd + i];
+                data[(zo + i) * dim + nd + r] = e.b0 * y;
+                data[(zo + n + i) * dim + nd + r] = e.b1 * y;
             }
         }
         for (i, e) in self.electro.elements.iter().enumerate() {
-            // The moment of element i acts on its node-2 slope (eq 3.18) with the mount's
-            // polarity: F[cp] += polarity (b0 z1 + b1 z2).
-            self.force.fill(0.0);
-            self.force[hd + 2 * i + 1] = self.polarity;
-            cholesky_solve_factored(&self.mass, nd, &mut self.force);
-            for r in 0..nd {
-                jac[(nd + r, zo + i)] = e.b0 * self.force[r];
-                jac[(nd + r, zo + n + i)] = e.b1 * self.force[r];
-            }
             // Eq 2.9: z1' = z2, z2' = -a1 z2 - a0 z1 + V.
             jac[(zo + i, zo + n + i)] = 1.0;
             jac[(zo + n + i, zo + i)] = -e.a0;
@@ -416,45 +433,88 @@ impl VehicleModel {
     }
 }
 
-/// Cholesky factorization `A = L L^T` in place (row-major, lower triangle), `false` when
-/// `A` is not positive definite.
-fn cholesky_factor_in_place(a: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
+/// Solves `L L^T X = B` in place for the `k` columns of `b` (row-major `n x k`) with the
+/// factor of [`cholesky_factor`]: whole rows at a time, so the inner loops run over the
+/// columns.
+fn cholesky_solve_many(l: &[f64], n: usize, inv_diag: &[f64], b: &mut [f64], k: usize) {
+    for i in 0..n {
+        let (done, rest) = b.split_at_mut(i * k);
+        let row_i = &mut rest[..k];
+        for (j, lij) in l[i * n..i * n + i].iter().enumerate() {
+            for (x, y) in row_i.iter_mut().zip(&done[j * k..(j + 1) * k]) {
+                *x -= lij * y;
+            }
         }
+        let inv = inv_diag[i];
+        row_i.iter_mut().for_each(|x| *x *= inv);
+    }
+    for i in (0..n).rev() {
+        let (head, tail) = b.split_at_mut(i * k);
+        let row_i = &mut tail[..k];
+        let inv = inv_diag[i];
+        row_i.iter_mut().for_each(|x| *x *= inv);
+        for (j, lij) in l[i * n..i * n + i].iter().enumerate() {
+            for (x, y) in head[j * k..(j + 1) * k].iter_mut().zip(row_i.iter()) {
+                *x -= lij * y;
+            }
+        }
+    }
+}
+
+/// Copies the upper triangle of the row-major `n x n` matrix `a` into its lower one.
+pub(super) fn mirror_upper(a: &mut [f64], n: usize) {
+    for i in 1..n {
+        let (head, tail) = a.split_at_mut(i * n);
+        for (j, x) in tail[..i].iter_mut().enumerate() {
+            *x = head[j * n + i];
+        }
+    }
+}
+
+/// Dot product of two equally long slices.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Cholesky factorization `A = L L^T` of the symmetric `n x n` matrix `a` (row-major,
+/// only the lower triangle is read) in place, `L` in the lower triangle, with the
+/// reciprocals of `L`'s diagonal in `inv_diag`. Returns `false` when `A` is not positive
+/// definite. Used by the right-hand side (one factorization per evaluation) and by the
+/// Jacobian (one for all its columns); the left-looking form reads contiguous rows.
+pub(super) fn cholesky_factor(a: &mut [f64], n: usize, inv_diag: &mut [f64]) -> bool {
+    for j in 0..n {
+        let (head, tail) = a.split_at_mut((j + 1) * n);
+        let row_j = &mut head[j * n..];
+        let d = row_j[j] - dot(&row_j[..j], &row_j[..j]);
         if d <= 0.0 || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in (j + 1)..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
+        row_j[j] = d;
+        let inv = 1.0 / d;
+        inv_diag[j] = inv;
+        let row_j = &head[j * n..j * n + j];
+        for row_i in tail.chunks_exact_mut(n) {
+            row_i[j] = (row_i[j] - dot(&row_i[..j], row_j)) * inv;
         }
     }
     true
 }
 
-/// Solves `L L^T x = b` in place with the factor of [`cholesky_factor_in_place`].
-fn cholesky_solve_factored(l: &[f64], n: usize, b: &mut [f64]) {
+/// Solves `L L^T x = b` in place with the factor of [`cholesky_factor`].
+pub(super) fn cholesky_solve(l: &[f64], n: usize, inv_diag: &[f64], b: &mut [f64]) {
     for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
+        let s = dot(&l[i * n..i * n + i], &b[..i]);
+        b[i] = (b[i] - s) * inv_diag[i];
     }
+    // L^T x = y by columns of L^T, i.e. rows of L (contiguous).
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in (i + 1)..n {
-            s -= l[k * n + i] * b[k];
+        let xi = b[i] * inv_diag[i];
+        b[i] = xi;
+        for (bk, lik) in b[..i].iter_mut().zip(&l[i * n..i * n + i]) {
+            *bk -= lik * xi;
         }
-        b[i] = s / l[i * n + i];
     }
 }
 
@@ -514,6 +574,47 @@ mod tests {
             }
         }
         jac
+    }
+
+    #[test]
+    fn cholesky_solves_from_the_lower_triangle() {
+        // A = B^T B + I for a fixed B; only the lower triangle is passed (the upper is
+        // garbage).
+        let n = 5;
+        let b: Vec<f64> = (0..n * n)
+            .map(|k| ((k * 7 + 3) % 11) as f64 - 5.0)
+            .collect();
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                let v: f64 = (0..n).map(|k| b[k * n + i] * b[k * n + j]).sum();
+                a[i * n + j] = v + if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        let x: Vec<f64> = (0..n).map(|i| 1.0 - 0.3 * i as f64).collect();
+        let rhs: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| a[i * n + j] * x[j]).sum())
+            .collect();
+        let mut f = a.clone();
+        for i in 0..n {
+            for j in (i + 1)..n {
+                f[i * n + j] = f64::NAN;
+            }
+        }
+        let mut inv = vec![0.0; n];
+        assert!(cholesky_factor(&mut f, n, &mut inv));
+        let mut y = rhs.clone();
+        cholesky_solve(&f, n, &inv, &mut y);
+        let mut many: Vec<f64> = rhs.iter().flat_map(|v| [*v, 2.0 * v]).collect();
+        cholesky_solve_many(&f, n, &inv, &mut many, 2);
+        for i in 0..n {
+            assert!((y[i] - x[i]).abs() < 1e-12, "{} vs {}", y[i], x[i]);
+            assert!((many[2 * i] - x[i]).abs() < 1e-12);
+            assert!((many[2 * i + 1] - 2.0 * x[i]).abs() < 1e-12);
+        }
+        // Not positive definite.
+        let mut bad = vec![1.0, 2.0, 2.0, 1.0];
+        assert!(!cholesky_factor(&mut bad, 2, &mut inv));
     }
 
     fn check(config: &ModelConfig, seeds: &[u64]) {

@@ -19,7 +19,7 @@ use std::sync::Arc;
 #[path = "jacobian.rs"]
 mod jacobian;
 
-use super::{cholesky_solve_in_place, Medium, ModelConfig, ModelKind, Sample};
+use super::{Medium, ModelConfig, ModelKind, Sample};
 use crate::beam::{
     element_stiffness, BeamKinematics, ChainFrame, ChainPoint, ChainVisitor, KinematicsScratch,
     Layout,
@@ -84,15 +84,19 @@ pub struct VehicleModel {
     force: Vec<f64>,
     volts: Vec<f64>,
     moments: Vec<f64>,
-    /// 1 for the columns that turn the current element's frame, 0 otherwise (scratch of
-    /// the assembly).
-    angle_flags: Vec<f64>,
+    /// Scratch of the assembly: the earlier columns of the current element's block.
+    cols: Vec<ColumnTerms>,
     /// Scratch of the analytic Jacobian (`jacobian.rs`): `dR/dq` and `dF/dq'` (N x N),
     /// angle flags, element ends.
     jac_dq: Vec<f64>,
     jac_dv: Vec<f64>,
     jac_flags: Vec<f64>,
+    jac_terms: Vec<jacobian::BlockColumn>,
+    /// The Jacobian's `N x (2N + n)` right-hand sides of the mass-matrix solve.
+    jac_rhs: Vec<f64>,
     jac_ends: Vec<jacobian::ElementEnd>,
+    /// Reciprocal diagonal of the mass matrix's Cholesky factor.
+    inv_diag: Vec<f64>,
 }
 
 impl VehicleModel {
@@ -174,11 +178,14 @@ impl VehicleModel {
             force: vec![0.0; dofs],
             volts: vec![0.0; n],
             moments: vec![0.0; n],
-            angle_flags: vec![0.0; dofs],
+            cols: vec![ColumnTerms::default(); dofs],
             jac_dq: vec![0.0; dofs * dofs],
             jac_dv: vec![0.0; dofs * dofs],
             jac_flags: vec![0.0; dofs],
+            jac_terms: vec![jacobian::BlockColumn::default(); dofs],
+            jac_rhs: vec![0.0; dofs * (2 * dofs + n)],
             jac_ends: vec![jacobian::ElementEnd::default(); n],
+            inv_diag: vec![0.0; dofs],
             config,
         })
     }
@@ -269,19 +276,14 @@ impl VehicleModel {
             nd,
             mass: &mut self.mass,
             force: &mut self.force,
-            angle: &mut self.angle_flags,
+            cols: &mut self.cols,
             sums: ElementSums::default(),
         };
         self.kin.visit_chain(q, qd, &mut self.scratch, &mut visitor);
         let mass = &mut self.mass;
         let force = &mut self.force;
         let water = self.water.as_ref();
-        // Symmetrize the upper triangle.
-        for a in 0..nd {
-            for b in 0..a {
-                mass[a * nd + b] = mass[b * nd + a];
-            }
-        }
+        jacobian::mirror_upper(mass, nd);
         if let Some(h) = self.head {
             mass[0] += h.mass_kg;
             mass[nd + 1] += h.mass_kg;
@@ -336,7 +338,11 @@ impl VehicleModel {
         dy[..nd].copy_from_slice(qd);
         let qdd = &mut dy[nd..2 * nd];
         qdd.copy_from_slice(&self.force);
-        cholesky_solve_in_place(&mut self.mass, nd, qdd)
+        if !jacobian::cholesky_factor(&mut self.mass, nd, &mut self.inv_diag) {
+            return false;
+        }
+        jacobian::cholesky_solve(&self.mass, nd, &self.inv_diag, qdd);
+        true
     }
 
     /// The one-sided time difference `(f(t_probe_s, y) - f0) / (t_probe_s - t_s)` of the
@@ -523,7 +529,7 @@ struct FinAssembly<'a> {
     nd: usize,
     mass: &'a mut [f64],
     force: &'a mut [f64],
-    angle: &'a mut [f64],
+    cols: &'a mut [ColumnTerms],
     sums: ElementSums,
 }
 
@@ -598,35 +604,54 @@ impl ChainVisitor for FinAssembly<'_> {
         let nd = self.nd;
         let prev = frame.node_jac.len();
         let (cv, cp) = (prev, prev + 1);
-        self.angle[..prev].fill(0.0);
-        for &c in frame.angle_cols {
-            self.angle[c] = 1.0;
+        // Column a of the earlier coordinates is e_a = (J_node[a], s_a) with the angle
+        // flag s_a; its entries are e_a^T Q e_b with the symmetric
+        // Q = [[G, G perp(d)], [(G perp(d))^T, perp(d)^T G perp(d)]] summed over the
+        // points. Q e_b is computed once per column.
+        let cols = &mut self.cols[..prev];
+        for (c, ja) in cols.iter_mut().zip(frame.node_jac) {
+            *c = ColumnTerms {
+                e: [ja.x, ja.y, 0.0],
+                qe: [0.0; 3],
+            };
         }
-        let mass = &mut *self.mass;
-        for a in 0..prev {
-            let ja = frame.node_jac[a];
-            let sa = self.angle[a];
-            // Row a: J_a^T G = ja^T G + s_a perp(d)^T G, against the columns after it.
-            let ja_g0 = s.g0.transpose() * ja;
-            let ta = ja.dot(&s.g1);
-            for b in a..prev {
-                let jb = frame.node_jac[b];
-                let sb = self.angle[b];
-                let tb = jb.dot(&s.g1);
-                mass[a * nd + b] += ja_g0.dot(&jb) + sb * ta + sa * tb + sa * sb * s.g2;
+        for &a in frame.angle_cols {
+            cols[a].e[2] = 1.0;
+        }
+        for c in cols.iter_mut() {
+            let [x, y, sa] = c.e;
+            c.qe = [
+                s.g0[(0, 0)] * x + s.g0[(0, 1)] * y + s.g1.x * sa,
+                s.g0[(1, 0)] * x + s.g0[(1, 1)] * y + s.g1.y * sa,
+                s.g1.x * x + s.g1.y * y + s.g2 * sa,
+            ];
+        }
+        let cols = &self.cols[..prev];
+        for (a, ca) in cols.iter().enumerate() {
+            let [x, y, sa] = ca.e;
+            let row = &mut self.mass[a * nd..(a + 1) * nd];
+            for (m, cb) in row[a..prev].iter_mut().zip(&cols[a..]) {
+                *m += x * cb.qe[0] + y * cb.qe[1] + sa * cb.qe[2];
             }
-            mass[a * nd + cv] += ja.dot(&s.gu) + sa * s.eu;
-            mass[a * nd + cp] += ja.dot(&s.gg) + sa * s.eg;
+            row[cv] += x * s.gu.x + y * s.gu.y + sa * s.eu;
+            row[cp] += x * s.gg.x + y * s.gg.y + sa * s.eg;
             if self.with_forces {
-                self.force[a] += ja.dot(&s.f0) + sa * s.f1;
+                self.force[a] += x * s.f0.x + y * s.f0.y + sa * s.f1;
             }
         }
-        mass[cv * nd + cv] += s.uu;
-        mass[cv * nd + cp] += s.ug;
-        mass[cp * nd + cp] += s.gg2;
+        self.mass[cv * nd + cv] += s.uu;
+        self.mass[cv * nd + cp] += s.ug;
+        self.mass[cp * nd + cp] += s.gg2;
         if self.with_forces {
             self.force[cv] += s.fu;
             self.force[cp] += s.fg;
         }
     }
+}
+
+/// An earlier column of an element's block: `e = (J_node[a], s_a)` and `Q e`.
+#[derive(Debug, Clone, Copy, Default)]
+struct ColumnTerms {
+    e: [f64; 3],
+    qe: [f64; 3],
 }
