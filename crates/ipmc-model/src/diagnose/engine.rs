@@ -392,7 +392,7 @@ fn transient_estimate(exp: &Experiment, traj: &Trajectory) -> f64 {
     };
     let v0 = traj.value(ch, 0.0);
     let target = (traj.value(ch, end) - v0).abs();
-    if !(target > 0.0) {
+    if target.is_nan() || target <= 0.0 {
         return 5.0_f64.min(0.5 * shortest).max(1.0);
     }
     let dt = traj.step_s();

@@ -151,7 +151,7 @@ pub fn effective_fraction(r: &[f64]) -> f64 {
     }
     let mean = r.iter().sum::<f64>() / n as f64;
     let var = r.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64;
-    if !(var > 0.0) {
+    if var.is_nan() || var <= 0.0 {
         return 1.0;
     }
     let rho = |k: usize| -> f64 {
@@ -163,7 +163,7 @@ pub fn effective_fraction(r: &[f64]) -> f64 {
     let max_lag = (n / 3).min(200);
     let mut tau = -1.0;
     let mut m = 0;
-    while 2 * m + 1 <= max_lag {
+    while 2 * m < max_lag {
         let gamma = if m == 0 {
             1.0 + rho(1)
         } else {

@@ -130,13 +130,13 @@ impl DiagnoseOptions {
                 "must be between 1 and 4",
             );
         }
-        if !(self.bic_threshold >= 0.0) {
+        if self.bic_threshold.is_nan() || self.bic_threshold < 0.0 {
             return bad("bic_threshold", self.bic_threshold, "must be zero or more");
         }
         if !(self.p_threshold > 0.0 && self.p_threshold < 0.5) {
             return bad("p_threshold", self.p_threshold, "must be in (0, 0.5)");
         }
-        if !(self.confusable_margin >= 0.0) {
+        if self.confusable_margin.is_nan() || self.confusable_margin < 0.0 {
             return bad(
                 "confusable_margin",
                 self.confusable_margin,

@@ -49,7 +49,7 @@ impl Split {
 
     /// Whether `t_s` is in a training block.
     pub fn is_train(&self, t_s: f64) -> bool {
-        self.block(t_s) % 2 == 0
+        self.block(t_s).is_multiple_of(2)
     }
 
     /// The bootstrap block of `t_s`.

@@ -7,7 +7,7 @@ use crate::fit::ln_gamma;
 
 /// `Q(a, x) = Gamma(a, x) / Gamma(a)`, the regularized upper incomplete gamma function.
 pub fn gamma_q(a: f64, x: f64) -> f64 {
-    if !(a > 0.0) || x.is_nan() {
+    if a.is_nan() || a <= 0.0 || x.is_nan() {
         return f64::NAN;
     }
     if x <= 0.0 {

@@ -20,7 +20,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::engine::{diagnose_prepared, horizon_for, prepare};
+use super::engine::{diagnose_prepared, prepare};
 use super::observations::Observations;
 use super::split::Split;
 use super::{DiagnoseError, DiagnoseOptions, Diagnosis, Experiment, NoProgress};
@@ -431,9 +431,12 @@ pub fn run_cases(
     let mut rates: Vec<f64> = cases.iter().map(rate_of).collect();
     rates.sort_by(f64::total_cmp);
     rates.dedup();
-    let sample = render_case(&exp, &cases[0], config.duration_s)?.0;
+    // One horizon covers every case: the latest stamp is the duration plus the largest
+    // clock offset.
     let base_options = proof_options(20.0, 0);
-    let horizon = horizon_for(&exp, &sample, &base_options) + 1.0;
+    let latest = cases.iter().map(|c| c.offset_s).fold(0.0, f64::max);
+    let horizon =
+        config.duration_s + latest + base_options.max_offset_s + 1.0 / exp.frequency_hz() + 1.0;
     let mut prepared = Vec::new();
     for &r in &rates {
         let o = proof_options(r, 0);

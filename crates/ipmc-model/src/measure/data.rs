@@ -195,19 +195,17 @@ fn unwrap_angles(values: &mut [Option<f64>]) {
     use std::f64::consts::{PI, TAU};
     let mut offset = 0.0;
     let mut prev: Option<f64> = None;
-    for v in values.iter_mut() {
-        if let Some(x) = v {
-            if let Some(p) = prev {
-                let d = *x + offset - p;
-                if d > PI {
-                    offset -= TAU * ((d + PI) / TAU).floor();
-                } else if d < -PI {
-                    offset += TAU * ((-d + PI) / TAU).floor();
-                }
+    for x in values.iter_mut().flatten() {
+        if let Some(p) = prev {
+            let d = *x + offset - p;
+            if d > PI {
+                offset -= TAU * ((d + PI) / TAU).floor();
+            } else if d < -PI {
+                offset += TAU * ((-d + PI) / TAU).floor();
             }
-            *x += offset;
-            prev = Some(*x);
         }
+        *x += offset;
+        prev = Some(*x);
     }
 }
 

@@ -133,7 +133,7 @@ mod tests {
         let sd = (resid.iter().map(|r| r * r).sum::<f64>() / resid.len() as f64).sqrt();
         assert!((sd - 5e-4).abs() < 1.5e-4, "{sd}");
         // Deterministic.
-        assert_eq!(render(&tr, &[spec.clone()], 20.0).unwrap(), d);
+        assert_eq!(render(&tr, std::slice::from_ref(&spec), 20.0).unwrap(), d);
         let other = MeasureSpec { seed: 8, ..spec };
         assert_ne!(render(&tr, &[other], 20.0).unwrap(), d);
     }

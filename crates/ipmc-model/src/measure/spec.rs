@@ -213,7 +213,7 @@ impl FromStr for MeasureSpec {
                     heading_given = true;
                 }
                 "baseline_mm" if instrument == Instrument::Camera => {
-                    if !(x > 0.0) {
+                    if x <= 0.0 {
                         return Err(err(
                             format!("`baseline_mm` = {x} must be positive"),
                             "give the spacing of the head's two LEDs in mm".into(),

@@ -53,7 +53,7 @@ impl Trajectory {
         }
         let t0 = samples[0].t_s;
         let dt = samples[1].t_s - t0;
-        if !(dt > 0.0) {
+        if dt.is_nan() || dt <= 0.0 {
             return Err(MeasureError::Trajectory(format!(
                 "the first two samples are at {} and {} s",
                 t0, samples[1].t_s
@@ -68,7 +68,9 @@ impl Trajectory {
                 )));
             }
         }
-        let mut columns = vec![Vec::with_capacity(samples.len()); COLUMNS];
+        let mut columns: Vec<Vec<f64>> = (0..COLUMNS)
+            .map(|_| Vec::with_capacity(samples.len()))
+            .collect();
         for s in samples {
             let row = [
                 s.x_m,

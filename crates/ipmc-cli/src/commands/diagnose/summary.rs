@@ -180,7 +180,14 @@ mod tests {
         c.set("quadratic_nms2_per_rad2", 3.954426963379432e-5);
         let s = yaml_snippet(&[c]);
         assert!(s.contains("kind: yaw_damping"), "{s}");
-        assert!(s.contains("3.954e-5"), "{s}");
+        // The rounded value reads back as four significant digits, whichever notation the
+        // YAML writer picks for it.
+        let value: f64 = s
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("quadratic_nms2_per_rad2:"))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or_else(|| panic!("no quadratic coefficient in\n{s}"));
+        assert_eq!(value, 3.954e-5, "{s}");
         assert_eq!(round_sig(1234.5678, 3), 1230.0);
     }
 }
