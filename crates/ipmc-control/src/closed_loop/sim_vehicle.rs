@@ -1,12 +1,18 @@
 //! The nonlinear simulator of `ipmc-model` (the vehicle of ch 4, eq 4.16) as a [`Vehicle`]:
 //! each command becomes the drive `V = B + A sin(2 pi f t)` saturated at the fin's voltage
 //! limit (eq 5.5), installed at the control instant (the integrator restarts there).
+//!
+//! Effects of the scenario that act on the voltage source itself (`pwm_drive`: the
+//! firmware's update rate and quantization) wrap every drive installed, so the closed loop
+//! sees the same drive chain as an open-loop run; the effects acting through the model's
+//! hooks (`supply_sag`, `moment_gain`, drag terms) belong to the simulator already.
 
 use super::vehicle::Vehicle;
 use crate::controller::Command;
 use crate::error::ControlError;
+use ipmc_model::effects::{wrap_source, Effect};
 use ipmc_model::sim::Simulator;
-use ipmc_model::{Sample, SineDrive};
+use ipmc_model::{Sample, SineDrive, VoltageSource};
 use std::sync::Arc;
 
 /// A simulated vehicle driven by a controller.
@@ -14,12 +20,40 @@ use std::sync::Arc;
 pub struct SimVehicle {
     sim: Simulator,
     limit_v: f64,
+    source_effects: Vec<Arc<dyn Effect>>,
 }
 
 impl SimVehicle {
     /// Wraps a simulator; `limit_v` is the saturation of the fin voltage (5 V in ch 5).
     pub fn new(sim: Simulator, limit_v: f64) -> Self {
-        SimVehicle { sim, limit_v }
+        SimVehicle {
+            sim,
+            limit_v,
+            source_effects: Vec::new(),
+        }
+    }
+
+    /// Like [`SimVehicle::new`], with every drive the controller installs wrapped by
+    /// `effects` (through their `wrap_source` hook; effects without one leave the drive
+    /// unchanged, so the scenario's whole list can be passed). The simulator's initial
+    /// source should be wrapped the same way by the caller.
+    pub fn with_effects(sim: Simulator, limit_v: f64, effects: Vec<Arc<dyn Effect>>) -> Self {
+        SimVehicle {
+            sim,
+            limit_v,
+            source_effects: effects,
+        }
+    }
+
+    /// The drive `V = B + A sin(2 pi f t)` of a command, through the source effects.
+    pub fn drive(&self, c: &Command) -> Arc<dyn VoltageSource> {
+        let sine: Arc<dyn VoltageSource> = Arc::new(SineDrive {
+            amplitude_v: c.amplitude_v,
+            bias_v: c.bias_v,
+            frequency_hz: c.frequency_hz,
+            limit_v: self.limit_v,
+        });
+        wrap_source(&self.source_effects, sine)
     }
 
     /// The simulator (integrator statistics, the model).
@@ -41,12 +75,8 @@ impl Vehicle for SimVehicle {
     }
 
     fn apply(&mut self, c: &Command) -> Result<(), ControlError> {
-        self.sim.set_input(Arc::new(SineDrive {
-            amplitude_v: c.amplitude_v,
-            bias_v: c.bias_v,
-            frequency_hz: c.frequency_hz,
-            limit_v: self.limit_v,
-        }));
+        let drive = self.drive(c);
+        self.sim.set_input(drive);
         Ok(())
     }
 

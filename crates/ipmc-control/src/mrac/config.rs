@@ -81,6 +81,14 @@ pub struct MracConfig {
     /// Projection of `Theta` onto the ball `||Theta|| <= bound`, or none. Default none.
     #[serde(default)]
     pub parameter_norm_max: Option<f64>,
+    /// Normalization `kappa` of the adaptive law, dimensionless (the signals in the
+    /// adaptation units): `Theta_i' = -sgn(d_si) Gamma_i xi_i e_i / m_i^2` with
+    /// `m_i^2 = 1 + kappa xi_i^T xi_i` (the normalized gradient law of sampled MRAC). 0 keeps
+    /// the seed's unnormalized eq 8.40, which needs a 1 kHz loop; a positive value bounds the
+    /// adaptation speed by `Gamma / kappa` whatever the signal size, so the law stays stable
+    /// at a camera's 20 Hz. Default 0.
+    #[serde(default)]
+    pub normalization: f64,
     /// Speed units the adaptation works in, per m/s. Default 1000 (mm/s, as fig 8.1).
     #[serde(default = "mm_per_m")]
     pub speed_units_per_mps: f64,
@@ -108,6 +116,7 @@ impl MracConfig {
             gamma_heading: 0.5,
             sigma: 0.0,
             parameter_norm_max: None,
+            normalization: 0.0,
             speed_units_per_mps: mm_per_m(),
             heading_units_per_rad: deg_per_rad(),
             limits: wide_limits(),
@@ -135,6 +144,8 @@ impl MracConfig {
             require_finite(&f(n), v)?;
         }
         require_non_negative(&f("sigma"), self.sigma)?;
+        require_non_negative(&f("normalization"), self.normalization)?;
+        require_finite(&f("normalization"), self.normalization)?;
         require_finite(&f("sigma"), self.sigma)?;
         if let Some(p) = self.bias_prefilter_rad_per_s {
             require_positive(&f("bias_prefilter_rad_per_s"), p)?;

@@ -162,8 +162,14 @@ impl Controller for MracController {
         // Under saturation the adaptation keeps running on the applied input (which the
         // filters see); freezing it instead can lock the loop at the limit, because the
         // parameters that put it there never change.
-        let dtheta1 = &xi1 * (-self.signs[0] * g1 * e[0]) - &self.theta1 * (sigma * g1);
-        let dtheta2 = &xi2 * (-self.signs[1] * g2 * e[1]) - &self.theta2 * (sigma * g2);
+        // The normalized law divides the gradient by m^2 = 1 + kappa xi^T xi, so the
+        // adaptation's own loop gain stays below Gamma/kappa however large the regressor:
+        // sampled at 20 Hz the unnormalized law of eq 8.40 is unstable (docs/control.md).
+        let kappa = self.cfg.normalization;
+        let m1 = 1.0 + kappa * xi1.norm_squared();
+        let m2 = 1.0 + kappa * xi2.norm_squared();
+        let dtheta1 = &xi1 * (-self.signs[0] * g1 * e[0] / m1) - &self.theta1 * (sigma * g1);
+        let dtheta2 = &xi2 * (-self.signs[1] * g2 * e[1] / m2) - &self.theta2 * (sigma * g2);
         let u2 = omega.dot(&self.theta2) + xi2.dot(&dtheta2);
         let lim = self.cfg.limits;
         let bias_bound = lim
