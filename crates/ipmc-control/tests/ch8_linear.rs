@@ -101,10 +101,13 @@ fn mrac_converges_with_plant_gains_off_by_50_percent() {
         limits: LimitsConfig::unlimited(),
         ..MracConfig::for_plant("seed-eq-8.6")
     };
+    // Gains of G11, G12, G21, G22 of the true plant relative to the design plant: both
+    // directions on both channels, together and crossed (G21 is zero).
     for k in [
+        [0.5, 0.5, 1.0, 0.5],
+        [1.5, 1.5, 1.0, 1.5],
         [0.5, 1.5, 1.0, 1.5],
         [1.5, 0.5, 1.0, 0.5],
-        [1.5, 1.5, 1.0, 1.5],
     ] {
         let plant = nominal.with_gains_scaled(k).unwrap();
         // The controller is designed on the nominal plant (signs and structure only).
