@@ -256,3 +256,102 @@ fn closed_loop_scenario_writes_references_commands_and_metrics() {
     let v: serde_json::Value = serde_json::from_str(&metrics).unwrap();
     assert_eq!(v["controller"], "proportional");
 }
+
+/// A closed-loop scenario (ch 5 laws, 12 s) with an `effects:` list, written to `dir`.
+fn closed_loop_scenario_with_effects(
+    dir: &std::path::Path,
+    name: &str,
+    effects: &str,
+) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(repo_root().join("scenarios/control-ch5.yaml")).unwrap();
+    let path = dir.join(format!("{name}.yaml"));
+    std::fs::write(&path, format!("{text}effects: {effects}\n")).unwrap();
+    path
+}
+
+/// Column `name` of a CSV read by `read_csv`.
+fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
+    let k = header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    rows.iter().map(|r| r[k]).collect()
+}
+
+#[test]
+fn closed_loop_applies_the_scenario_effects() {
+    let dir = temp_dir("sim-closed-loop-effects");
+    let mut runs = Vec::new();
+    for (name, effects) in [
+        ("plain", "[]"),
+        ("weak-moment", "[{kind: moment_gain, factor: 0.6}]"),
+        (
+            "coarse-pwm",
+            "[{kind: pwm_drive, update_rate_hz: 10, bits: 3}]",
+        ),
+    ] {
+        let scenario = closed_loop_scenario_with_effects(&dir, name, effects);
+        let csv = dir.join(format!("{name}.csv"));
+        run(
+            ipmc()
+                .arg("simulate")
+                .arg(&scenario)
+                .args(["--duration", "12", "--quiet", "--out"])
+                .arg(&csv),
+            true,
+        );
+        let (header, rows) = read_csv(&csv);
+        let t = column(&header, &rows, "t_s");
+        let late: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= 8.0).collect();
+        let mean = |c: &[f64]| late.iter().map(|&i| c[i]).sum::<f64>() / late.len() as f64;
+        let amplitude = mean(&column(&header, &rows, "amplitude_v"));
+        let speed = mean(&column(&header, &rows, "speed_mps"));
+        runs.push((name, amplitude, speed, column(&header, &rows, "voltage_v")));
+    }
+    // A strip bending less per volt: the speed loop of eq 5.2 asks for a larger amplitude.
+    let (plain, weak) = (&runs[0], &runs[1]);
+    assert!(
+        weak.1 > plain.1 + 0.1,
+        "amplitude over 8-12 s: {:.3} V with moment x0.6, {:.3} V without",
+        weak.1,
+        plain.1
+    );
+    // The firmware's 10 Hz, 3-bit PWM reaches the fin in closed loop too: its voltage
+    // record differs from the ideal sine drive by a good fraction of a volt.
+    let pwm = &runs[2];
+    let n = plain.3.len().min(pwm.3.len());
+    let mean_diff = (0..n).map(|i| (plain.3[i] - pwm.3[i]).abs()).sum::<f64>() / n as f64;
+    assert!(
+        mean_diff > 0.1,
+        "mean voltage difference with the PWM drive {mean_diff} V"
+    );
+}
+
+#[test]
+fn mrac_scenario_tracks_in_closed_loop() {
+    let dir = temp_dir("sim-closed-loop-mrac");
+    let csv = dir.join("mrac.csv");
+    let out = run(
+        ipmc()
+            .arg("simulate")
+            .arg(repo_root().join("scenarios/control-mrac.yaml"))
+            .args(["--duration", "30", "--out"])
+            .arg(&csv),
+        true,
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_contains(&stdout, "closed-loop metrics (mrac)");
+    let (header, rows) = read_csv(&csv);
+    let t = column(&header, &rows, "t_s");
+    let heading = column(&header, &rows, "heading_rad");
+    let late: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= 25.0).collect();
+    let h = late.iter().map(|&i| heading[i]).sum::<f64>() / late.len() as f64;
+    assert!(
+        (h.to_degrees() - 10.0).abs() < 0.5,
+        "mean heading over 25-30 s: {} deg",
+        h.to_degrees()
+    );
+    let metrics = std::fs::read_to_string(csv.with_extension("metrics.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&metrics).unwrap();
+    assert_eq!(v["controller"], "mrac");
+}

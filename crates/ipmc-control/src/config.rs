@@ -177,6 +177,13 @@ mod tests {
             .map(|e| e.to_string())
             .unwrap_or_default();
         assert!(e.contains("controller.gamma_speed"), "{e}");
+        let cfg = parse("kind: mrac\nplant: seed-eq-8.2\nnormalization: -0.3").unwrap();
+        let e = cfg
+            .build_with::<ControlError>("controller", |_| unreachable!())
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("controller.normalization"), "{e}");
         let e = parse("kind: mrac").unwrap_err().to_string();
         assert!(e.contains("missing field `plant`"), "{e}");
         let cfg = parse("kind: proportional\nlimits: { amplitude_min_v: 2, amplitude_max_v: 1 }")

@@ -208,3 +208,53 @@ fn singular_high_frequency_gain_is_refused() {
         .to_string();
     assert!(err.contains("uniform relative degree 2"), "{err}");
 }
+
+#[test]
+fn normalized_law_is_stable_at_20_hz_where_the_seed_law_is_not() {
+    // Sampled at 20 Hz the seed's law (eq 8.40, Gamma_1 = I, Gamma_2 = 0.5 I) on the eq 8.6
+    // plant is unstable: its adaptation loop near 180 rad/s is far beyond the 10 Hz Nyquist
+    // rate. Dividing the update by m^2 = 1 + kappa xi^T xi bounds the adaptation speed.
+    let plant = NamedPlant::SeedEq8_6.plant();
+    let r = ReferenceSchedule::speed_and_heading_step(V_REF, 0.0, 10f64.to_radians(), 20.0);
+    let opts = LinearRunOptions {
+        dt_s: 0.05,
+        duration_s: 40.0,
+    };
+    let seed = MracConfig {
+        limits: LimitsConfig::unlimited(),
+        ..MracConfig::for_plant("seed-eq-8.6")
+    };
+    let mut c = MracController::new(&seed, &plant, "controller").unwrap();
+    let outcome = run_linear(&plant, &mut c, &r, opts);
+    let diverged = match &outcome {
+        Err(e) => {
+            println!("seed law at 20 Hz: {e}");
+            true
+        }
+        Ok(rec) => {
+            let (ev, eh) = max_model_errors(rec, 30.0, 40.0);
+            println!("seed law at 20 Hz: speed error {ev}, heading error {eh} deg");
+            !(ev < 0.1 * V_REF && eh < 1.0)
+        }
+    };
+    assert!(diverged, "the unnormalized law should not track at 20 Hz");
+    let normalized = MracConfig {
+        normalization: 1.0,
+        ..seed
+    };
+    let mut c = MracController::new(&normalized, &plant, "controller").unwrap();
+    let long = LinearRunOptions {
+        dt_s: 0.05,
+        duration_s: 60.0,
+    };
+    let rec = run_linear(&plant, &mut c, &r, long).unwrap();
+    // Measured: 1.4 % and 0.007 degree over 30-40 s, then still shrinking.
+    for (t0, t1, tol_v) in [(30.0, 40.0, 0.02), (50.0, 60.0, 0.01)] {
+        let (ev, eh) = max_model_errors(&rec, t0, t1);
+        println!("normalized law at 20 Hz, {t0}-{t1} s: speed error {ev}, heading error {eh} deg");
+        assert!(
+            ev < tol_v * V_REF && eh < 0.1,
+            "speed error {ev}, heading error {eh} deg over {t0}-{t1} s"
+        );
+    }
+}

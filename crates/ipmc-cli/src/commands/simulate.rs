@@ -188,14 +188,17 @@ fn run_closed_loop(
     })?;
     let reference = ReferenceSchedule::from_config(&sc.file.reference, "reference")?;
     let limit_v = sc.file.input.limit_v();
-    let start = Arc::new(ipmc_model::SineDrive {
+    let start: Arc<dyn VoltageSource> = Arc::new(ipmc_model::SineDrive {
         amplitude_v: 0.0,
         bias_v: 0.0,
         frequency_hz: 2.0,
         limit_v,
     });
-    let sim = Simulator::new(&sc.model, effects, &sc.file.solver, start)?;
-    let mut vehicle = SimVehicle::new(sim, limit_v);
+    // Every drive the controller installs goes through the effects that wrap the voltage
+    // source (pwm_drive), the first one included; the other effects act in the simulator.
+    let start = ipmc_model::effects::wrap_source(&effects, start);
+    let sim = Simulator::new(&sc.model, effects.clone(), &sc.file.solver, start)?;
+    let mut vehicle = SimVehicle::with_effects(sim, limit_v, effects);
     let dt_out = 1.0 / sc.file.output.sample_rate_hz;
     let mut next_out = 0.0;
     let mut samples: Vec<Sample> = Vec::new();
@@ -333,12 +336,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             horizon_s: sc.file.duration_s,
         },
     )?;
-    let input = ipmc_model::effects::wrap_source(&effects, input);
     if sc.file.controller.is_some() {
-        // The controller sets the drive itself, so effects that wrap the voltage source
-        // (pwm_drive, supply_sag) act only through their force and voltage hooks here.
+        // The controller sets the drive itself; the closed loop wraps each drive it
+        // installs with the effects, as `input` is wrapped below for an open-loop run.
         return run_closed_loop(&sc, &args, csv, mcap, effects);
     }
+    let input = ipmc_model::effects::wrap_source(&effects, input);
     let mut sim = Simulator::new(&sc.model, effects, &sc.file.solver, input)?;
     let rate = sc.file.output.sample_rate_hz;
     let duration = sc.file.duration_s;
