@@ -355,3 +355,44 @@ fn mrac_scenario_tracks_in_closed_loop() {
     let v: serde_json::Value = serde_json::from_str(&metrics).unwrap();
     assert_eq!(v["controller"], "mrac");
 }
+
+#[test]
+fn bad_controller_configurations_fail_with_the_scenario_and_the_fix() {
+    let dir = temp_dir("sim-closed-loop-bad");
+    std::fs::write(
+        dir.join("no-heading.yaml"),
+        "description: the bias does not move the heading\n\
+         g11: { num: [0.002176], den: [12.3, 7.8955, 1.0] }\n\
+         g12: { num: [-0.00094248, 0.0], den: [1.0, 0.5, 0.3948] }\n\
+         g21: { num: [0.0], den: [1.0] }\n\
+         g22: { num: [0.0], den: [1.0] }\n",
+    )
+    .unwrap();
+    let base = std::fs::read_to_string(repo_root().join("scenarios/control-ch5.yaml")).unwrap();
+    for (name, controller, expected) in [
+        (
+            "unknown-plant",
+            "{kind: mrac, plant: seed-eq-9}",
+            "unknown plant `seed-eq-9`",
+        ),
+        ("singular-b-o", "{kind: mrac, plant: no-heading.yaml}", "singular"),
+        (
+            "improper-q",
+            "{kind: decoupling, plant: seed-eq-8.2, speed_response: {transfer_function: {num: [1], den: [1, 1]}}}",
+            "not proper",
+        ),
+    ] {
+        let text = base.replace("controller:\n  kind: proportional", &format!("controller: {controller}"));
+        assert!(text.contains(controller), "the scenario template changed");
+        let path = dir.join(format!("{name}.yaml"));
+        std::fs::write(&path, text).unwrap();
+        let out = run(
+            ipmc().arg("simulate").arg(&path).args(["--duration", "1"]),
+            false,
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_contains(&stderr, &format!("{name}.yaml"));
+        assert_contains(&stderr, "`controller:` section");
+        assert_contains(&stderr, expected);
+    }
+}

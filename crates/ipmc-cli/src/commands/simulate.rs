@@ -185,6 +185,13 @@ fn run_closed_loop(
         let full = sc.base_dir.join(path);
         let cfg: LinearPlantConfig = crate::yaml::load_yaml(&full)?;
         Ok::<LinearPlant, anyhow::Error>(LinearPlant::from_config(&cfg, "controller.plant")?)
+    })
+    .with_context(|| {
+        format!(
+            "{}: the `controller:` section (kind: {}) cannot be built",
+            sc.source,
+            ctrl_cfg.kind()
+        )
     })?;
     let reference = ReferenceSchedule::from_config(&sc.file.reference, "reference")?;
     let limit_v = sc.file.input.limit_v();

@@ -170,7 +170,7 @@ pub fn analyze(g: &TfMatrix) -> Result<MracStructure, ControlError> {
     if numerical_rank(&cab, 1e-9) < 2 {
         return Err(ControlError::Singular {
             name: "B_o = C_p A_p B_p (high-frequency gain, eq 8.8)".into(),
-            reason: format!("[[{:.4e}, {:.4e}], [{:.4e}, {:.4e}]] has rank below 2, so the relative degree is not 2 in both channels", cab[(0, 0)], cab[(0, 1)], cab[(1, 0)], cab[(1, 1)]),
+            reason: format!("[[{:.4e}, {:.4e}], [{:.4e}, {:.4e}]] has rank below 2, so the relative degree is not 2 in both channels: the amplitude must move the speed (`g11`) and the bias the heading (`g22`) of the design plant; check those entries or the plant file", cab[(0, 0)], cab[(0, 1)], cab[(1, 0)], cab[(1, 1)]),
         });
     }
     let gain = factorize(&cab, [1.0, 1.0])?;
