@@ -32,17 +32,6 @@ fn closed_loop_with(
     loop_cfg: &ClosedLoopConfig,
     effects_yaml: &str,
 ) -> (ClosedLoopRecord, RunMetrics) {
-    closed_loop_at(yaml, duration_s, loop_cfg, effects_yaml, V_REF)
-}
-
-/// [`closed_loop_with`] with the speed reference `speed_ref_mps` instead of 5 mm/s.
-fn closed_loop_at(
-    yaml: &str,
-    duration_s: f64,
-    loop_cfg: &ClosedLoopConfig,
-    effects_yaml: &str,
-    speed_ref_mps: f64,
-) -> (ClosedLoopRecord, RunMetrics) {
     let cfg: ControllerConfig = serde_yaml::from_str(yaml).unwrap();
     let mut c = cfg
         .build_with::<ControlError>("controller", |_| unreachable!())
@@ -66,7 +55,7 @@ fn closed_loop_at(
     let drive = wrap_source(&effects, drive);
     let sim = Simulator::new(&model, effects.clone(), &SolverOptions::default(), drive).unwrap();
     let mut vehicle = SimVehicle::with_effects(sim, 5.0, effects);
-    let r = ReferenceSchedule::speed_and_heading_step(speed_ref_mps, 0.0, 10f64.to_radians(), 15.0);
+    let r = ReferenceSchedule::speed_and_heading_step(V_REF, 0.0, 10f64.to_radians(), 15.0);
     let rec = run(
         &mut vehicle,
         c.as_mut(),
