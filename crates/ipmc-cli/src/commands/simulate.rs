@@ -181,18 +181,30 @@ fn run_closed_loop(
     use ipmc_control::plant::{LinearPlant, LinearPlantConfig};
     use ipmc_control::reference::ReferenceSchedule;
     let ctrl_cfg = sc.file.controller.as_ref().expect("checked by the caller");
-    let mut controller = ctrl_cfg.build_with("controller", |path: &std::path::Path| {
-        let full = sc.base_dir.join(path);
-        let cfg: LinearPlantConfig = crate::yaml::load_yaml(&full)?;
-        Ok::<LinearPlant, anyhow::Error>(LinearPlant::from_config(&cfg, "controller.plant")?)
-    })
-    .with_context(|| {
-        format!(
-            "{}: the `controller:` section (kind: {}) cannot be built",
-            sc.source,
-            ctrl_cfg.kind()
-        )
-    })?;
+    let mut controller = ctrl_cfg
+        .build_with("controller", |path: &std::path::Path| {
+            let full = sc.base_dir.join(path);
+            let cfg: LinearPlantConfig = crate::yaml::load_yaml(&full)?;
+            Ok::<LinearPlant, anyhow::Error>(LinearPlant::from_config(&cfg, "controller.plant")?)
+        })
+        .with_context(|| {
+            format!(
+                "{}: the `controller:` section (kind: {}) cannot be built",
+                sc.source,
+                ctrl_cfg.kind()
+            )
+        })?;
+    if let ipmc_control::ControllerConfig::Mrac(m) = ctrl_cfg {
+        let period_s = sc.file.closed_loop.control_period_s;
+        // The seed's unnormalized law (eq 8.40) is unstable sampled slower than about
+        // 2 ms (docs/control.md, "Sampling"); say so before the run diverges.
+        if m.normalization == 0.0 && period_s > 2e-3 {
+            eprintln!(
+                "warning: {}: `controller.normalization: 0` is the seed's unnormalized MRAC law, which needs a loop of about 1 kHz; closed_loop.control_period_s = {period_s} s. Set `normalization` (0.3 in scenarios/control-mrac.yaml) or a shorter period.",
+                sc.source
+            );
+        }
+    }
     let reference = ReferenceSchedule::from_config(&sc.file.reference, "reference")?;
     let limit_v = sc.file.input.limit_v();
     let start: Arc<dyn VoltageSource> = Arc::new(ipmc_model::SineDrive {
