@@ -319,3 +319,35 @@ fn mrac_long_runs_and_other_rates() {
         assert!(peak(60.0, 120.0) <= peak(0.0, 60.0));
     }
 }
+
+#[test]
+fn amplitude_priority_keeps_the_speed_of_a_weak_fin() {
+    // With x0.75 the moment the bias-first peak limit ends with the amplitude squeezed
+    // (measured 3.71 mm/s, bias 1.9 V); amplitude-first reaches the speed (5.001 mm/s) and
+    // the heading pays (10.7 degrees). docs/control.md, "Robustness to the fin's moment".
+    let effects = "[{kind: moment_gain, factor: 0.75}]";
+    let cfg = ClosedLoopConfig::default();
+    let (bias_first, _) = closed_loop_with(MRAC_SAMPLED, 60.0, &cfg, effects);
+    let amplitude_first_yaml = format!("{MRAC_SAMPLED}voltage_priority: amplitude\n");
+    let (amplitude_first, _) = closed_loop_with(&amplitude_first_yaml, 60.0, &cfg, effects);
+    let (v_b, h_b) = means(&bias_first, 50.0, 60.0);
+    let (v_a, h_a) = means(&amplitude_first, 50.0, 60.0);
+    println!(
+        "bias first {:.4} mm/s, {h_b:.3} deg; amplitude first {:.4} mm/s, {h_a:.3} deg",
+        v_b * 1e3,
+        v_a * 1e3
+    );
+    assert!(
+        v_b < 0.9 * V_REF,
+        "bias first now reaches {v_b} m/s: the lock at the limit is gone, update docs/control.md"
+    );
+    assert!(
+        (v_a - V_REF).abs() < 0.01 * V_REF,
+        "amplitude first: speed {v_a}"
+    );
+    assert!((h_a - 10.0).abs() < 1.5, "amplitude first: heading {h_a}");
+    assert!(amplitude_first
+        .samples
+        .iter()
+        .all(|s| s.command.amplitude_v + s.command.bias_v.abs() <= 5.0 + 1e-12));
+}

@@ -131,6 +131,60 @@ impl LimitsConfig {
         }
         (a, b, sat)
     }
+
+    /// Clips a command giving the amplitude priority under the peak limit: the speed keeps
+    /// its share and the bias takes what is left (see [`VoltagePriority::Amplitude`]).
+    pub fn apply_amplitude_first(&self, amplitude_v: f64, bias_v: f64) -> (f64, f64, Saturation) {
+        let mut sat = Saturation::default();
+        let mut a_max = self.amplitude_max_v;
+        if let Some(p) = self.peak_max_v {
+            a_max = a_max.min(p);
+        }
+        let mut a = amplitude_v;
+        if a > a_max {
+            a = a_max;
+            sat.amplitude = true;
+        } else if a < self.amplitude_min_v {
+            a = self.amplitude_min_v;
+            sat.amplitude = true;
+        }
+        let mut b_max = self.bias_max_abs_v;
+        if let Some(p) = self.peak_max_v {
+            b_max = b_max.min((p - a.abs()).max(0.0));
+        }
+        let mut b = bias_v;
+        if b.abs() > b_max {
+            b = b_max.copysign(b);
+            sat.bias = true;
+        }
+        (a, b, sat)
+    }
+
+    /// Clips a command with the given priority under the peak limit.
+    pub fn apply_with(
+        &self,
+        priority: VoltagePriority,
+        amplitude_v: f64,
+        bias_v: f64,
+    ) -> (f64, f64, Saturation) {
+        match priority {
+            VoltagePriority::Bias => self.apply(amplitude_v, bias_v),
+            VoltagePriority::Amplitude => self.apply_amplitude_first(amplitude_v, bias_v),
+        }
+    }
+}
+
+/// Which channel keeps its voltage when `|B| + |A|` reaches the peak limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum VoltagePriority {
+    /// The bias (heading) first, the amplitude takes what is left: the order of fig 5.7.
+    #[default]
+    Bias,
+    /// The amplitude (speed) first. On the nonlinear vehicle the heading a volt of bias buys
+    /// grows with the amplitude, so squeezing the amplitude to make room for more bias can
+    /// lock the loop at the limit with the speed short (docs/control.md).
+    Amplitude,
 }
 
 #[cfg(test)]
@@ -161,5 +215,23 @@ mod tests {
         .to_string()
         .contains("controller.limits.amplitude_max_v"));
         assert!(LimitsConfig::unlimited().validate("x").is_ok());
+    }
+
+    #[test]
+    fn amplitude_priority_leaves_the_bias_what_is_left() {
+        let l = LimitsConfig::default();
+        let (a, b, s) = l.apply_with(VoltagePriority::Amplitude, 4.0, 2.0);
+        assert_eq!((a, b), (4.0, 1.0));
+        assert!(!s.amplitude && s.bias);
+        let (a, b, s) = l.apply_with(VoltagePriority::Amplitude, 7.0, -1.0);
+        assert_eq!((a, b), (5.0, 0.0));
+        assert!(s.amplitude && s.bias);
+        let (a, b, s) = l.apply_with(VoltagePriority::Amplitude, 2.0, -1.0);
+        assert_eq!((a, b), (2.0, -1.0));
+        assert!(!s.any());
+        assert_eq!(
+            l.apply_with(VoltagePriority::Bias, 4.0, 2.0),
+            l.apply(4.0, 2.0)
+        );
     }
 }

@@ -4,7 +4,7 @@
 mod limits;
 mod types;
 
-pub use limits::LimitsConfig;
+pub use limits::{LimitsConfig, VoltagePriority};
 pub use types::{
     check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, Measurement, Reference,
     Saturation, Telemetry,

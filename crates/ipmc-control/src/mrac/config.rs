@@ -1,6 +1,6 @@
 //! Configuration of the MIMO model reference adaptive controller (`kind: mrac`, ch 8).
 
-use crate::controller::LimitsConfig;
+use crate::controller::{LimitsConfig, VoltagePriority};
 use crate::error::{require_finite, require_non_negative, require_positive, ControlError};
 use serde::{Deserialize, Serialize};
 
@@ -98,6 +98,10 @@ pub struct MracConfig {
     /// Voltage limits. Default: amplitude 0..5 V, peak 5 V.
     #[serde(default = "wide_limits")]
     pub limits: LimitsConfig,
+    /// Which channel keeps its voltage at the peak limit: `bias` (fig 5.7's order) or
+    /// `amplitude`. Default `bias`.
+    #[serde(default)]
+    pub voltage_priority: VoltagePriority,
     /// Frequency of the fin voltage, Hz. Default 2.
     #[serde(default = "two_hz")]
     pub frequency_hz: f64,
@@ -120,6 +124,7 @@ impl MracConfig {
             speed_units_per_mps: mm_per_m(),
             heading_units_per_rad: deg_per_rad(),
             limits: wide_limits(),
+            voltage_priority: VoltagePriority::Bias,
             frequency_hz: 2.0,
         }
     }

@@ -22,7 +22,7 @@ use super::filters::FilterBank;
 use super::hfg::{analyze, design_plant, MracStructure};
 use crate::controller::{
     check_inputs, wrap_angle, Command, Controller, HeadingUnwrapper, Measurement, Reference,
-    Telemetry,
+    Telemetry, VoltagePriority,
 };
 use crate::error::ControlError;
 use crate::lti::{Poly, StateSpace, Tf, C64};
@@ -45,6 +45,7 @@ pub struct MracController {
     theta2: DVector<f64>,
     unwrap: HeadingUnwrapper,
     telemetry: Telemetry,
+    last_amplitude_v: f64,
 }
 
 fn siso(g: &Tf, name: &str) -> Result<StateSpace, ControlError> {
@@ -96,6 +97,7 @@ impl MracController {
             theta2: DVector::zeros(omega_len),
             unwrap: HeadingUnwrapper::default(),
             telemetry: Telemetry::default(),
+            last_amplitude_v: 0.0,
         })
     }
 
@@ -172,16 +174,24 @@ impl Controller for MracController {
         let dtheta2 = &xi2 * (-self.signs[1] * g2 * e[1] / m2) - &self.theta2 * (sigma * g2);
         let u2 = omega.dot(&self.theta2) + xi2.dot(&dtheta2);
         let lim = self.cfg.limits;
-        let bias_bound = lim
+        let mut bias_bound = lim
             .peak_max_v
             .map_or(lim.bias_max_abs_v, |p| p.min(lim.bias_max_abs_v));
+        if self.cfg.voltage_priority == VoltagePriority::Amplitude {
+            // The amplitude of this step depends on u_2 (through Omega_1), so the room left
+            // for the bias is taken from the amplitude applied at the previous step.
+            if let Some(p) = lim.peak_max_v {
+                bias_bound = bias_bound.min((p - self.last_amplitude_v.abs()).max(0.0));
+            }
+        }
         let u2_applied = u2.clamp(-bias_bound, bias_bound);
         let mut big_omega1 = DVector::zeros(n + 1);
         big_omega1.rows_mut(0, n).copy_from(&omega);
         big_omega1[n] = u2_applied;
         let u1 = big_omega1.dot(&self.theta1) + xi1.dot(&dtheta1);
         let b_now = self.prefilter.as_ref().map_or(u2_applied, |f| f.output(0));
-        let (a_cmd, b_cmd, mut sat) = lim.apply(u1, b_now);
+        let (a_cmd, b_cmd, mut sat) = lim.apply_with(self.cfg.voltage_priority, u1, b_now);
+        self.last_amplitude_v = a_cmd;
         if u2_applied != u2 {
             sat.bias = true;
         }
@@ -243,6 +253,7 @@ impl Controller for MracController {
         self.theta2.fill(0.0);
         self.unwrap.reset();
         self.telemetry = Telemetry::default();
+        self.last_amplitude_v = 0.0;
     }
 
     fn name(&self) -> &'static str {
