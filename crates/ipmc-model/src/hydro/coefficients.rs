@@ -17,6 +17,9 @@
 //! fin forces an error-controlled integrator into tiny steps; the smoothing changes the
 //! coefficients by less than 1 % of their range.
 
+use std::sync::Arc;
+
+use super::CoefficientTable;
 use crate::params::{poly_eval, HydroParams};
 
 /// Width of the smooth hold of the angle of attack at the fits' end, rad.
@@ -72,21 +75,55 @@ fn poly_with_slope(ascending: &[f64], x: f64) -> (f64, f64) {
     (p, dp)
 }
 
-/// The coefficient curves of a fin.
+/// The coefficient curves of a fin, with their table for the right-hand side.
 #[derive(Debug, Clone)]
 pub struct FinCoefficients {
     cd: Vec<f64>,
     cl: Vec<f64>,
     angle_max_rad: f64,
+    table: Option<Arc<CoefficientTable>>,
 }
 
 impl FinCoefficients {
-    /// Builds the curves from `params`.
+    /// Builds the curves from `params` and tabulates them.
     pub fn new(params: &HydroParams) -> Self {
-        Self {
+        let mut curves = Self {
             cd: params.cd_poly.clone(),
             cl: params.cl_poly.clone(),
             angle_max_rad: params.angle_max_rad.min(std::f64::consts::FRAC_PI_2),
+            table: None,
+        };
+        curves.table = Some(Arc::new(CoefficientTable::new(&curves)));
+        curves
+    }
+
+    /// The coefficients at the flow ratio `u = |v_perp| / (|v_perp| + |v_par|)` (the angle
+    /// of attack `theta = atan(u / (1 - u))`), from the table.
+    #[inline]
+    pub fn at_ratio(&self, u: f64) -> ResistiveCoefficients {
+        match &self.table {
+            Some(t) => t.at(u),
+            None => self.at(u.atan2(1.0 - u)),
+        }
+    }
+
+    /// [`FinCoefficients::at_ratio`] and its derivatives `d/du`, from the table.
+    #[inline]
+    pub fn at_ratio_with_slope(&self, u: f64) -> (ResistiveCoefficients, ResistiveCoefficients) {
+        match &self.table {
+            Some(t) => t.at_with_slope(u),
+            None => {
+                let theta = u.atan2(1.0 - u);
+                let dtheta_du = 1.0 / (u * u + (1.0 - u) * (1.0 - u));
+                let (c, dc) = self.at_with_slope(theta);
+                (
+                    c,
+                    ResistiveCoefficients {
+                        tangential: dc.tangential * dtheta_du,
+                        normal: dc.normal * dtheta_du,
+                    },
+                )
+            }
         }
     }
 

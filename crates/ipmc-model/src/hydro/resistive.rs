@@ -11,6 +11,8 @@
 //! `eps =` [`SMOOTH_SPEED_MPS`] (0.1 mm/s, against fin speeds of centimetres per second):
 //! `x |x|` and the angle of attack then have no kink when a velocity component changes
 //! sign, which happens at every stroke and would otherwise throttle the integrator.
+//! The coefficients are read from their table by the ratio `|r'_perp| / (|r'_perp| +
+//! |r'_par|)`, a monotonic function of the angle of attack (`hydro::coefficient_table`).
 
 use super::FinCoefficients;
 use crate::math::{perp, Vec2};
@@ -33,8 +35,9 @@ pub fn resistive_force(
     let e2 = SMOOTH_SPEED_MPS * SMOOTH_SPEED_MPS;
     let at = (vt * vt + e2).sqrt();
     let an = (vn * vn + e2).sqrt();
-    let theta = an.atan2(at);
-    let c = coefficients.at(theta);
+    // The angle of attack `atan2(an, at)` enters through the ratio `an / (an + at)`, the
+    // variable of the coefficient table.
+    let c = coefficients.at_ratio(an / (an + at));
     -0.5 * water_density_kg_m3
         * width_m
         * (c.tangential * vt * at * tangent + c.normal * vn * an * normal)
@@ -68,19 +71,21 @@ pub fn resistive_force_jacobian(
     let e2 = SMOOTH_SPEED_MPS * SMOOTH_SPEED_MPS;
     let at = (vt * vt + e2).sqrt();
     let an = (vn * vn + e2).sqrt();
-    let theta = an.atan2(at);
-    let (c, dc) = coefficients.at_with_slope(theta);
+    let sum = an + at;
+    let (c, dc) = coefficients.at_ratio_with_slope(an / sum);
     let k = -0.5 * water_density_kg_m3 * width_m;
-    // f = k (P t + Q n) with P = C_t vt at, Q = C_n vn an, and theta = atan2(an, at).
-    let r2 = at * at + an * an;
-    let dtheta_dvt = -an * (vt / at) / r2;
-    let dtheta_dvn = at * (vn / an) / r2;
+    // f = k (P t + Q n) with P = C_t vt at, Q = C_n vn an; the coefficients depend on
+    // u = an / (an + at), with du/dvt = -an (vt / at) / (an + at)^2 and
+    // du/dvn = at (vn / an) / (an + at)^2.
+    let s2 = sum * sum;
+    let du_dvt = -an * (vt / at) / s2;
+    let du_dvn = at * (vn / an) / s2;
     let p = c.tangential * vt * at;
     let q = c.normal * vn * an;
-    let dp_dvt = dc.tangential * dtheta_dvt * vt * at + c.tangential * (at + vt * vt / at);
-    let dp_dvn = dc.tangential * dtheta_dvn * vt * at;
-    let dq_dvt = dc.normal * dtheta_dvt * vn * an;
-    let dq_dvn = dc.normal * dtheta_dvn * vn * an + c.normal * (an + vn * vn / an);
+    let dp_dvt = dc.tangential * du_dvt * vt * at + c.tangential * (at + vt * vt / at);
+    let dp_dvn = dc.tangential * du_dvn * vt * at;
+    let dq_dvt = dc.normal * du_dvt * vn * an;
+    let dq_dvn = dc.normal * du_dvn * vn * an + c.normal * (an + vn * vn / an);
     // d(vt, vn)/dv = (t, n).
     let grad_p = dp_dvt * tangent + dp_dvn * normal;
     let grad_q = dq_dvt * tangent + dq_dvn * normal;
