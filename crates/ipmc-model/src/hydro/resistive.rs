@@ -20,6 +20,35 @@ use crate::math::{perp, Vec2};
 /// The speed below which the resistive law's absolute values are rounded, m/s.
 pub const SMOOTH_SPEED_MPS: f64 = 1e-4;
 
+/// The flow at a fin point in the point's own axes.
+struct Flow {
+    /// The unit normal of the deformed axis.
+    normal: Vec2,
+    /// Velocity along the tangent and along the normal, m/s.
+    vt: f64,
+    vn: f64,
+    /// Their smoothed absolute values, m/s.
+    at: f64,
+    an: f64,
+}
+
+impl Flow {
+    #[inline]
+    fn new(velocity: Vec2, tangent: Vec2) -> Self {
+        let normal = perp(tangent);
+        let vt = velocity.dot(&tangent);
+        let vn = velocity.dot(&normal);
+        let e2 = SMOOTH_SPEED_MPS * SMOOTH_SPEED_MPS;
+        Self {
+            normal,
+            vt,
+            vn,
+            at: (vt * vt + e2).sqrt(),
+            an: (vn * vn + e2).sqrt(),
+        }
+    }
+}
+
 /// The resistive force per unit length on a fin point, N/m.
 #[inline]
 pub fn resistive_force(
@@ -29,12 +58,13 @@ pub fn resistive_force(
     velocity: Vec2,
     tangent: Vec2,
 ) -> Vec2 {
-    let normal = perp(tangent);
-    let vt = velocity.dot(&tangent);
-    let vn = velocity.dot(&normal);
-    let e2 = SMOOTH_SPEED_MPS * SMOOTH_SPEED_MPS;
-    let at = (vt * vt + e2).sqrt();
-    let an = (vn * vn + e2).sqrt();
+    let Flow {
+        normal,
+        vt,
+        vn,
+        at,
+        an,
+    } = Flow::new(velocity, tangent);
     // The angle of attack `atan2(an, at)` enters through the ratio `an / (an + at)`, the
     // variable of the coefficient table.
     let c = coefficients.at_ratio(an / (an + at));
@@ -65,12 +95,13 @@ pub fn resistive_force_jacobian(
     velocity: Vec2,
     tangent: Vec2,
 ) -> ResistiveJacobian {
-    let normal = perp(tangent);
-    let vt = velocity.dot(&tangent);
-    let vn = velocity.dot(&normal);
-    let e2 = SMOOTH_SPEED_MPS * SMOOTH_SPEED_MPS;
-    let at = (vt * vt + e2).sqrt();
-    let an = (vn * vn + e2).sqrt();
+    let Flow {
+        normal,
+        vt,
+        vn,
+        at,
+        an,
+    } = Flow::new(velocity, tangent);
     let sum = an + at;
     let (c, dc) = coefficients.at_ratio_with_slope(an / sum);
     let k = -0.5 * water_density_kg_m3 * width_m;
