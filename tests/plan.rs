@@ -197,3 +197,217 @@ fn holes_degenerate_and_non_finite_inputs_are_rejected() {
     assert_eq!(code, 2);
     assert_contains(&err, "step_mm");
 }
+
+// ---- `ipmc plan --track` (ch 7.3, fig 7.6-7.7) ----
+
+/// The columns of `--track-out`.
+const TRACK_HEADER: &str = "t_s,x_m,y_m,heading_rad,speed_mps,x_ref_m,y_ref_m,heading_ref_rad,speed_ref_mps,amplitude_v,bias_v,cross_track_m";
+
+/// Reads a `--track-out` CSV: checks the header, returns the rows, every value finite.
+fn read_track_csv(path: &std::path::Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    assert_eq!(lines.next(), Some(TRACK_HEADER));
+    lines
+        .map(|l| {
+            let v: Vec<f64> = l
+                .split(',')
+                .map(|c| c.parse::<f64>().unwrap_or(f64::NAN))
+                .collect();
+            assert_eq!(v.len(), 12, "{l}");
+            assert!(v.iter().all(|x| x.is_finite()), "non-finite value in: {l}");
+            v
+        })
+        .collect()
+}
+
+fn max_abs_cross_track(rows: &[Vec<f64>]) -> f64 {
+    rows.iter().map(|r| r[11].abs()).fold(0.0, f64::max)
+}
+
+/// Largest cross-track distance measured with line-of-sight correction on the short map.
+/// The short-swerve run gives MEASURED_LOS_SHORT_MM (see docs/planning.md); the bound
+/// leaves room for solver and platform differences.
+const LOS_SHORT_BOUND_M: f64 = 0.006;
+
+#[test]
+fn track_short_map_with_line_of_sight_stays_on_the_path() {
+    let dir = temp_dir("plan-track-los");
+    let csv = dir.join("track.csv");
+    let svg = dir.join("map.svg");
+    let fig = dir.join("fig7-7.svg");
+    let out = run(
+        ipmc()
+            .args([
+                "plan",
+                &map_path("short-swerve.yaml"),
+                "--track",
+                "--track-mode",
+                "los",
+            ])
+            .arg("--track-out")
+            .arg(&csv)
+            .arg("--svg")
+            .arg(&svg)
+            .arg("--track-svg")
+            .arg(&fig),
+        true,
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for needle in [
+        "tracking:      los (heading reference corrected toward the planned path)",
+        "controller pi",
+        "cross-track:   max",
+        "final pose:",
+        "speed   rms error",
+        "heading rms error",
+        "clearance:     actual path: body",
+        "collision:     none",
+    ] {
+        assert_contains(&stdout, needle);
+    }
+    let rows = read_track_csv(&csv);
+    // 50 s at 10 rows per second, t = 0 included.
+    assert_eq!(rows.len(), 501);
+    assert_eq!(rows[0][0], 0.0);
+    // The vehicle starts at the map's start pose.
+    assert!((rows[0][1] - 0.13).abs() < 1e-12 && rows[0][2].abs() < 1e-12);
+    let max_e = max_abs_cross_track(&rows);
+    assert!(max_e < LOS_SHORT_BOUND_M, "max cross-track {max_e} m");
+    // It swims forward and ends near the goal (0.40, 0.0).
+    let last = rows.last().unwrap();
+    assert!(last[1] > 0.36, "final x {}", last[1]);
+    let drawing = std::fs::read_to_string(&svg).unwrap();
+    assert_contains(&drawing, "actual path (max cross-track");
+    assert_contains(&drawing, "tracked in line-of-sight mode (fig 7.6)");
+    let panels = std::fs::read_to_string(&fig).unwrap();
+    for needle in [
+        "(a) Speed",
+        "(b) Heading",
+        "(c) Voltage",
+        "planned heading (ch 7.2)",
+    ] {
+        assert_contains(&panels, needle);
+    }
+}
+
+#[test]
+fn track_short_map_in_seed_mode_with_the_scenarios_controller() {
+    // The ch 5 P law of scenarios/control-ch5.yaml, the seed's open-loop-in-position scheme.
+    let dir = temp_dir("plan-track-seed");
+    let csv = dir.join("track.csv");
+    let scenario = repo_root().join("scenarios/control-ch5.yaml");
+    let out = run(
+        ipmc()
+            .args(["plan", &map_path("short-swerve.yaml"), "--track"])
+            .arg(&scenario)
+            .args(["--track-duration", "30", "--track-rate-hz", "5"])
+            .arg("--track-out")
+            .arg(&csv),
+        true,
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_contains(
+        &stdout,
+        "tracking:      seed (speed and heading references in time, ch 7.3)",
+    );
+    assert_contains(&stdout, "controller proportional");
+    let rows = read_track_csv(&csv);
+    assert_eq!(rows.len(), 151);
+    // In seed mode the heading reference is the planned one: the CSV's reference heading
+    // at t = 0 is the start heading, and the speed reference starts at the slowest speed.
+    assert_eq!(rows[0][7], 0.0);
+    assert!((rows[0][8] - 1.86e-3).abs() < 1e-9, "{}", rows[0][8]);
+    // The reference point moves along the plan at the planned pace.
+    assert!(rows[150][5] > rows[0][5] + 0.1, "{:?}", rows[150]);
+}
+
+#[test]
+fn track_with_a_bad_scenario_gives_a_located_error() {
+    let dir = temp_dir("plan-track-bad");
+    let bad = dir.join("bad-controller.yaml");
+    std::fs::write(
+        &bad,
+        "preset: tethered\ncontroller:\n  kind: pi\n  speed_gain: 3\n",
+    )
+    .unwrap();
+    let csv = dir.join("track.csv");
+    let out = run(
+        ipmc()
+            .args(["plan", &map_path("short-swerve.yaml"), "--track"])
+            .arg(&bad)
+            .arg("--track-out")
+            .arg(&csv),
+        false,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_contains(&err, "bad-controller.yaml:4");
+    assert_contains(&err, "speed_gain");
+    assert!(!csv.exists(), "nothing may be written for a bad scenario");
+    // Tracking options without --track are refused with the fix.
+    let out = run(
+        ipmc().args([
+            "plan",
+            &map_path("short-swerve.yaml"),
+            "--track-mode",
+            "los",
+        ]),
+        false,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert_contains(
+        &String::from_utf8_lossy(&out.stderr),
+        "--track-mode needs --track",
+    );
+}
+
+/// The Table 7.1 map followed for the full 300 s, in both modes (about a minute each in
+/// release builds): `cargo test -p ipmc-cli --release --test tests track_table_7_1 -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn track_table_7_1_both_modes() {
+    let dir = temp_dir("plan-track-table-7-1");
+    let mut max = Vec::new();
+    for mode in ["seed", "los"] {
+        let csv = dir.join(format!("track-{mode}.csv"));
+        let out = run(
+            ipmc()
+                .args([
+                    "plan",
+                    &map_path("table-7-1.yaml"),
+                    "--track",
+                    "--track-mode",
+                    mode,
+                ])
+                .arg("--track-out")
+                .arg(&csv)
+                .arg("--svg")
+                .arg(dir.join(format!("fig7-6-{mode}.svg")))
+                .arg("--track-svg")
+                .arg(dir.join(format!("fig7-7-{mode}.svg"))),
+            true,
+        );
+        println!("{}", String::from_utf8_lossy(&out.stdout));
+        let rows = read_track_csv(&csv);
+        assert_eq!(rows.len(), 3001);
+        max.push(max_abs_cross_track(&rows));
+    }
+    println!(
+        "max cross-track: seed {:.2} mm, los {:.2} mm",
+        max[0] * 1e3,
+        max[1] * 1e3
+    );
+    assert!(
+        max[1] < LOS_TABLE_7_1_BOUND_M,
+        "los max cross-track {} m",
+        max[1]
+    );
+    assert!(
+        max[1] < max[0],
+        "the correction must beat the seed's scheme"
+    );
+}
+
+/// Largest cross-track distance with line-of-sight correction on the Table 7.1 map.
+const LOS_TABLE_7_1_BOUND_M: f64 = 0.010;

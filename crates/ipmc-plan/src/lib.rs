@@ -14,6 +14,9 @@
 //! - [`plan`] / [`plan_map`]: greedy, fallback when needed, parry2d verification
 //!   ([`verify_path`]) and the measures of a [`PlanReport`].
 //! - [`discretize`]: the path as time references (ch 7.2) for the ch 5 controllers.
+//! - [`PathTracker`], [`los_heading`], [`actual_path_clearance`], [`TrackingConfig`]: the
+//!   geometry of following the path (ch 7.3, fig 7.6): cross-track distance, the optional
+//!   line-of-sight heading correction, and the clearance of the path actually swum.
 //!
 //! The resolutions of the printed equations are in docs/planning.md.
 
@@ -24,6 +27,7 @@ mod path;
 mod planner;
 mod search;
 mod timing;
+mod track;
 mod verify;
 mod world;
 
@@ -41,5 +45,9 @@ pub use search::{
     Target, Weights,
 };
 pub use timing::{discretize, speed_profile, Reference, SpeedProfile};
+pub use track::{
+    actual_path_clearance, los_heading, BodyContact, PathClearance, PathTrack, PathTracker,
+    Projection, TrackMode, TrackingConfig,
+};
 pub use verify::verify_path;
 pub use world::{dilate_convex, ExpandedObstacle, ExpandedPart, Hit, SweptStep, World};

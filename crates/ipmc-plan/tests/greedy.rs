@@ -50,6 +50,7 @@ fn map(obstacles: Vec<Vec<[f64; 2]>>, r_min: f64, lookahead: Option<f64>) -> Map
             ..PlannerConfig::default()
         },
         timing: TimingConfig::default(),
+        tracking: Default::default(),
     }
 }
 

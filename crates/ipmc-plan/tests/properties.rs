@@ -49,6 +49,7 @@ fn base(goal_y: f64, goal_heading_deg: f64, obstacles: Vec<Vec<[f64; 2]>>) -> Ma
             .collect(),
         planner: PlannerConfig::default(),
         timing: TimingConfig::default(),
+        tracking: Default::default(),
     }
 }
 

@@ -42,6 +42,7 @@ fn world(obstacle: Vec<[f64; 2]>, width_m: f64, r_min: f64) -> World {
         }],
         planner: PlannerConfig::default(),
         timing: TimingConfig::default(),
+        tracking: Default::default(),
     };
     World::new(m.to_problem().unwrap(), m.planner.edge_error_m).unwrap()
 }

@@ -6,18 +6,22 @@
 //! written. Prints length, clearance, planning time, the planner used and the final
 //! errors; writes the ch 7.2 time references as CSV and a drawing of the map as SVG.
 //!
-//! Seam for later: `ipmc plan --track SCENARIO` will feed [`ipmc_plan::discretize`]'s
-//! references to the ch 5 controller in `ipmc-control` and draw the tracked path too
-//! (fig 7.6); the references it needs are exactly the CSV rows written here.
+//! With `--track [SCENARIO]` the nonlinear vehicle then follows those references in closed
+//! loop under the ch 5 controller with the PI gains of ch 7 (ch 7.3, see `track`): the
+//! drawing gains the actual path over the planned one (fig 7.6), `--track-svg` draws the
+//! speed, heading and voltage against time (fig 7.7), and `--track-out` writes the run.
 
 mod svg;
+mod track;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::Context;
-use ipmc_plan::{discretize, plan, MapConfig, PlanError, PlanReport, PlannerKind, World};
+use ipmc_plan::{
+    discretize, plan, MapConfig, PlanError, PlanReport, PlannerKind, TrackMode, World,
+};
 
 use crate::table::TableWriter;
 use crate::yaml::{load_yaml_file, YamlFile};
@@ -38,9 +42,20 @@ pub const CSV_COLUMNS: [&str; 5] = [
   ipmc plan scenarios/maps/table-7-1.yaml --out refs.csv --svg map.svg
   ipmc plan scenarios/maps/dead-end.yaml --svg dead-end.svg   # fallback
   ipmc plan scenarios/maps/obstacles-100.yaml --bench 20       # timing
+  ipmc plan scenarios/maps/table-7-1.yaml --track --svg fig7-6.svg --track-svg fig7-7.svg
+      # ch 7.3: the tethered vehicle follows the references with the ch 7 PI controller
+  ipmc plan scenarios/maps/table-7-1.yaml --track --track-mode los --track-out track.csv
+      # the same with line-of-sight correction toward the planned path
+  ipmc plan scenarios/maps/short-swerve.yaml --track scenarios/control-ch5.yaml
+      # a 50 s path, the scenario's own controller (here the ch 5 P law)
+
+Put MAP before --track: a bare --track takes the embedded default vehicle (Tables 4.1-4.3).
+Tracking defaults come from the map's `tracking:` section (mode: seed, lookahead_m: 0.05).
+A collision of the actual path is reported as a warning; it does not change the exit status.
 
 Exit status: 0 with a verified path, 1 when no path exists (unreachable goal or search
-budget exhausted), 2 for a bad map or option.")]
+budget exhausted), 2 for a bad map, scenario or option, 130 when Ctrl-C stopped --track
+(the part computed is written).")]
 pub struct Args {
     /// Map file (YAML): workspace, obstacles, start, goal, vehicle; see scenarios/maps/.
     pub map: PathBuf,
@@ -59,6 +74,41 @@ pub struct Args {
     /// Plan this many times and print planning-time statistics (min, median, max).
     #[arg(long, value_name = "RUNS")]
     pub bench: Option<usize>,
+    /// Follow the planned references in closed loop with the vehicle of SCENARIO (default:
+    /// the embedded tethered vehicle of Tables 4.1-4.3) and its `controller:` (default: the
+    /// ch 7 PI law), starting at the map's start pose (seed ch 7.3, fig 7.6-7.7).
+    #[arg(long, value_name = "SCENARIO", num_args = 0..=1)]
+    pub track: Option<Option<PathBuf>>,
+    /// Tracking mode: `seed` (speed and heading references in time, as ch 7.3) or `los`
+    /// (heading corrected toward the planned path); overrides tracking.mode of the map.
+    #[arg(long, value_name = "MODE", value_enum)]
+    pub track_mode: Option<TrackModeArg>,
+    /// Look-ahead distance of the line-of-sight correction (m); overrides
+    /// tracking.lookahead_m (default 0.05).
+    #[arg(long, value_name = "METRES")]
+    pub lookahead_m: Option<f64>,
+    /// Simulated tracking time (s). Default: the references' time span.
+    #[arg(long, value_name = "SECONDS")]
+    pub track_duration: Option<f64>,
+    /// Write the tracking run as CSV (t_s, x_m, y_m, heading_rad, speed_mps, x_ref_m,
+    /// y_ref_m, heading_ref_rad, speed_ref_mps, amplitude_v, bias_v, cross_track_m).
+    #[arg(long, value_name = "PATH")]
+    pub track_out: Option<PathBuf>,
+    /// Rows per second of --track-out and of the drawn actual path. Default 10.
+    #[arg(long, value_name = "HZ", default_value_t = 10.0)]
+    pub track_rate_hz: f64,
+    /// Draw speed, heading, voltage and cross-track against time (fig 7.7) here.
+    #[arg(long, value_name = "PATH")]
+    pub track_svg: Option<PathBuf>,
+}
+
+/// `--track-mode` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TrackModeArg {
+    /// Speed and heading references in time only (seed ch 7.3).
+    Seed,
+    /// Line-of-sight heading correction toward the planned path.
+    Los,
 }
 
 /// Runs `ipmc plan`.
@@ -82,6 +132,60 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.bench == Some(0) {
         anyhow::bail!("--bench 0: give the number of planning runs, at least 1");
     }
+    if let Some(m) = args.track_mode {
+        map.tracking.mode = match m {
+            TrackModeArg::Seed => TrackMode::Seed,
+            TrackModeArg::Los => TrackMode::Los,
+        };
+    }
+    if let Some(l) = args.lookahead_m {
+        if !(l.is_finite() && l > 0.0) {
+            anyhow::bail!(
+                "--lookahead-m {l}: must be a positive distance in metres (default 0.05)"
+            );
+        }
+        map.tracking.lookahead_m = l;
+    }
+    if let Some(d) = args.track_duration {
+        if !(d.is_finite() && d > 0.0) {
+            anyhow::bail!("--track-duration {d}: must be a positive number of seconds (default: the references' time span)");
+        }
+    }
+    if !(args.track_rate_hz.is_finite() && args.track_rate_hz > 0.0) {
+        anyhow::bail!(
+            "--track-rate-hz {}: must be a positive rate in Hz (default 10)",
+            args.track_rate_hz
+        );
+    }
+    let tracking_only = [
+        (args.track_out.is_some(), "--track-out"),
+        (args.track_svg.is_some(), "--track-svg"),
+        (args.track_mode.is_some(), "--track-mode"),
+        (args.lookahead_m.is_some(), "--lookahead-m"),
+        (args.track_duration.is_some(), "--track-duration"),
+    ];
+    if args.track.is_none() {
+        if let Some((_, flag)) = tracking_only.iter().find(|(given, _)| *given) {
+            anyhow::bail!(
+                "{flag} needs --track: add `--track` (the default vehicle) or `--track SCENARIO`"
+            );
+        }
+    }
+    map.tracking.validate().map_err(|e| located(&file, e))?;
+    // Load the scenario before planning so that a bad one fails at once.
+    let scenario = match &args.track {
+        Some(path) => Some(track::load_scenario(path.as_deref())?),
+        None => None,
+    };
+    if let Some(sc) = &scenario {
+        let r = &sc.file.reference;
+        if !(r.speed.is_empty() && r.heading.is_empty()) {
+            eprintln!(
+                "note: {}: its `reference:` section is not used; the vehicle follows the planned references",
+                sc.source
+            );
+        }
+    }
     let problem = map.to_problem().map_err(|e| located(&file, e))?;
     let world = World::new(problem, map.planner.edge_error_m).map_err(|e| located(&file, e))?;
 
@@ -90,7 +194,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Err(PlanError::NoPath { reason }) => {
             eprintln!("{}: no path found: {reason}", args.map.display());
             if let Some(svg_path) = &args.svg {
-                svg::write_svg(svg_path, &world, None)?;
+                svg::write_svg(svg_path, &world, None, None)?;
                 eprintln!("drew the map without a path: {}", svg_path.display());
             }
             return Ok(ExitCode::from(1));
@@ -116,9 +220,36 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         write_csv(out, &args.map, &report, &refs)?;
         println!("csv:           {}", out.display());
     }
+    let tracked = match &scenario {
+        Some(sc) => {
+            crate::shutdown::install();
+            let opts = track::TrackOptions {
+                tracking: map.tracking,
+                duration_s: args.track_duration.unwrap_or(map.timing.time_span_s),
+                out: args.track_out.clone(),
+                rate_hz: args.track_rate_hz,
+                map_path: args.map.clone(),
+            };
+            let run = track::run_tracking(sc, &world, &report.path, &refs, &opts)?;
+            track::print_report(&run, &world);
+            if let Some(p) = &args.track_out {
+                println!("track csv:     {} ({} rows)", p.display(), run.rows.len());
+            }
+            if let Some(p) = &args.track_svg {
+                crate::svg::save_svg(p, &track::tracking_figure(&run))?;
+                println!("track svg:     {}", p.display());
+            }
+            Some(run)
+        }
+        None => None,
+    };
     if let Some(svg_path) = &args.svg {
-        svg::write_svg(svg_path, &world, Some(&report))?;
+        svg::write_svg(svg_path, &world, Some(&report), tracked.as_ref())?;
         println!("svg:           {}", svg_path.display());
+    }
+    if tracked.as_ref().is_some_and(|r| r.interrupted) {
+        return Err(anyhow::Error::new(crate::shutdown::Interrupted)
+            .context("ipmc plan --track stopped by Ctrl-C; the part computed was written"));
     }
     Ok(ExitCode::SUCCESS)
 }

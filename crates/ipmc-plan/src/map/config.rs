@@ -27,6 +27,10 @@ pub struct MapConfig {
     /// Time discretization of the path (ch 7.2). Default: 300 s, eq 5.3 speed range.
     #[serde(default)]
     pub timing: TimingConfig,
+    /// How `ipmc plan --track` follows the path (ch 7.3). Default: the seed's scheme,
+    /// `mode: seed`.
+    #[serde(default)]
+    pub tracking: crate::track::TrackingConfig,
 }
 
 /// Workspace bounds in metres.

@@ -524,6 +524,7 @@ mod tests {
             obstacles: vec![],
             planner: PlannerConfig::default(),
             timing: TimingConfig::default(),
+            tracking: Default::default(),
         }
     }
 

@@ -2,11 +2,15 @@
 //! original obstacles (filled, labelled with their names) and their grown outlines
 //! (dashed), the vehicle rectangle at a few poses along the path, the path itself (and,
 //! when the fallback made it, the greedy attempt that stalled), and the start and goal
-//! placements with heading arrows.
+//! placements with heading arrows. After `--track`, the path the simulated vehicle actually
+//! swam is drawn over the planned one with its body at a few instants, as in fig 7.6, and
+//! the first collision (if any) is marked.
 
 use std::path::Path;
 
-use ipmc_plan::{PlanReport, Pose, World};
+use ipmc_plan::{PlanReport, Pose, TrackMode, World};
+
+use super::track::TrackRun;
 
 use crate::svg::{Canvas, Paint};
 
@@ -17,6 +21,8 @@ const BODY: &str = "#3498db";
 const GREEDY: &str = "#8e44ad";
 const START: &str = "#1e8449";
 const GOAL: &str = "#e67e22";
+const ACTUAL: &str = "#c0392b";
+const ACTUAL_BODY: &str = "#e74c3c";
 
 fn body_center(pose: &Pose, length_m: f64) -> (f64, f64) {
     let c = pose.com() - pose.dir() * (0.5 * length_m);
@@ -28,8 +34,8 @@ fn heading_arrow(canvas: &mut Canvas, pose: &Pose, color: &str) {
     canvas.arrow((pose.x_m, pose.y_m), (tip.x, tip.y), color, 2.0, 9.0);
 }
 
-/// The SVG document for `world` and, if given, the planned path.
-pub fn render(world: &World, report: Option<&PlanReport>) -> String {
+/// The SVG document for `world` and, if given, the planned path and the tracked one.
+pub fn render(world: &World, report: Option<&PlanReport>, track: Option<&TrackRun>) -> String {
     let ws = world.problem.workspace;
     let v = world.problem.vehicle;
     let title = match report {
@@ -39,6 +45,16 @@ pub fn render(world: &World, report: Option<&PlanReport>) -> String {
             r.path.length_m()
         ),
         None => "ipmc plan: no path found".to_string(),
+    };
+    let title = match track {
+        Some(t) => format!(
+            "{title}; tracked in {} mode (fig 7.6)",
+            match t.tracking.mode {
+                TrackMode::Seed => "seed",
+                TrackMode::Los => "line-of-sight",
+            }
+        ),
+        None => title,
     };
     let mut c = Canvas::new(
         &title,
@@ -121,6 +137,9 @@ pub fn render(world: &World, report: Option<&PlanReport>) -> String {
         c.legend_entry("path of the centre of mass", &path);
         c.legend_entry("vehicle rectangle R x w", &body);
     }
+    if let Some(t) = track {
+        draw_track(&mut c, t, v.length_m, v.width_m);
+    }
     let start = world.problem.start;
     let goal = world.problem.goal;
     let start_paint = Paint::fill(START)
@@ -148,8 +167,57 @@ pub fn render(world: &World, report: Option<&PlanReport>) -> String {
     c.to_svg()
 }
 
+/// The actual path of a tracking run, its body at a few instants and the first collision.
+fn draw_track(c: &mut Canvas, t: &TrackRun, length_m: f64, width_m: f64) {
+    let n = t.rows.len();
+    if n == 0 {
+        return;
+    }
+    let body = Paint::stroke(ACTUAL_BODY, 1.0).dashed();
+    let poses = 8usize.min(n);
+    for k in 0..poses {
+        let idx = if poses > 1 {
+            k * (n - 1) / (poses - 1)
+        } else {
+            0
+        };
+        let r = &t.rows[idx];
+        let p = Pose::new(r.x_m, r.y_m, r.heading_rad);
+        c.rotated_rect(
+            body_center(&p, length_m),
+            length_m,
+            width_m,
+            p.heading_rad,
+            &body,
+        );
+    }
+    let pts: Vec<(f64, f64)> = t.rows.iter().map(|r| (r.x_m, r.y_m)).collect();
+    let path = Paint::stroke(ACTUAL, 1.6);
+    c.polyline(&pts, &path);
+    c.legend_entry(
+        &format!(
+            "actual path (max cross-track {:.1} mm)",
+            t.max_cross_track_m * 1e3
+        ),
+        &path,
+    );
+    c.legend_entry("actual body", &body);
+    if let Some((tc, _)) = &t.clearance.first_collision {
+        if let Some(r) = t.rows.iter().find(|r| r.t_s >= *tc) {
+            let mark = Paint::stroke(ACTUAL, 2.5);
+            c.circle((r.x_m, r.y_m), 0.012, &mark);
+            c.legend_entry(&format!("first collision, t = {tc:.1} s"), &mark);
+        }
+    }
+}
+
 /// Writes the drawing to `path`.
-pub fn write_svg(path: &Path, world: &World, report: Option<&PlanReport>) -> anyhow::Result<()> {
-    crate::svg::save_svg(path, &render(world, report))?;
+pub fn write_svg(
+    path: &Path,
+    world: &World,
+    report: Option<&PlanReport>,
+    track: Option<&TrackRun>,
+) -> anyhow::Result<()> {
+    crate::svg::save_svg(path, &render(world, report, track))?;
     Ok(())
 }

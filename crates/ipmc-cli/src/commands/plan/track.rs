@@ -1,0 +1,708 @@
+//! `ipmc plan --track`: the planned path followed in closed loop by the nonlinear vehicle
+//! (seed ch 7.3, fig 7.6-7.7).
+//!
+//! The ch 5 speed and yaw laws with the PI gains of ch 7 (or the scenario's own
+//! `controller:`) follow the ch 7.2 references `speed_ref_mps(t)`, `heading_ref_rad(t)` on the
+//! vehicle of ch 4 (eq 4.16, the tethered vehicle of Tables 4.1-4.3 by default), started at
+//! the map's start pose. The run goes through `ipmc_control::closed_loop::run`, the same
+//! loop `ipmc simulate` uses, with two adapters:
+//!
+//! - [`Guided`] wraps the controller. In `seed` mode it passes the time references on
+//!   untouched, which is the seed's scheme: position is never fed back, so the actual path
+//!   drifts. In `los` mode it replaces the heading reference by the line-of-sight heading
+//!   toward the planned path, `gamma(s*) - atan(e / Delta)` (`ipmc_plan::los_heading`), from
+//!   the latest vehicle position. Either way it records every controller step with the
+//!   reference the controller really followed, so the metrics survive a Ctrl-C.
+//! - [`Stoppable`] wraps the simulated vehicle: it advances the progress bar and ends the
+//!   run at the next control step after Ctrl-C.
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use ipmc_control::closed_loop::{self, ClosedLoopRecord, LoopSample, SimVehicle, Vehicle};
+use ipmc_control::controller::Telemetry;
+use ipmc_control::reference::ReferenceSchedule;
+use ipmc_control::{Command, ControlError, Controller, ControllerConfig, Measurement, Reference};
+use ipmc_model::{ModelKind, Sample};
+use ipmc_plan::{
+    actual_path_clearance, los_heading, wrap_angle, PathClearance, PathTrack, PathTracker, Pose,
+    TrackMode, TrackingConfig, Vec2, World,
+};
+
+use crate::progress::Progress;
+use crate::scenario::{self, Scenario};
+use crate::shutdown;
+use crate::table::TableWriter;
+
+/// Columns of the `--track-out` CSV.
+pub const TRACK_COLUMNS: [&str; 12] = [
+    "t_s",
+    "x_m",
+    "y_m",
+    "heading_rad",
+    "speed_mps",
+    "x_ref_m",
+    "y_ref_m",
+    "heading_ref_rad",
+    "speed_ref_mps",
+    "amplitude_v",
+    "bias_v",
+    "cross_track_m",
+];
+
+/// What a tracking run needs besides the world and the references.
+#[derive(Debug, Clone)]
+pub struct TrackOptions {
+    /// Tracking mode and line-of-sight parameters.
+    pub tracking: TrackingConfig,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// CSV output and its row rate (Hz).
+    pub out: Option<PathBuf>,
+    /// Row rate of the CSV and of the drawn actual path, Hz.
+    pub rate_hz: f64,
+    /// The map file, for CSV comments.
+    pub map_path: PathBuf,
+}
+
+/// One output row (the columns of [`TRACK_COLUMNS`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackRow {
+    /// Time, s.
+    pub t_s: f64,
+    /// Head centre of mass, m.
+    pub x_m: f64,
+    /// Head centre of mass, m.
+    pub y_m: f64,
+    /// Head yaw `Phi_1`, rad.
+    pub heading_rad: f64,
+    /// Speed of the centre of mass `v_h` (eq 5.1, instantaneous), m/s.
+    pub speed_mps: f64,
+    /// Planned position at this time (ch 7.2 references), m.
+    pub x_ref_m: f64,
+    /// Planned position at this time, m.
+    pub y_ref_m: f64,
+    /// The heading reference the controller followed, rad.
+    pub heading_ref_rad: f64,
+    /// The speed reference, m/s.
+    pub speed_ref_mps: f64,
+    /// Commanded amplitude, V.
+    pub amplitude_v: f64,
+    /// Commanded bias, V.
+    pub bias_v: f64,
+    /// Signed distance from the planned path (positive to its left), m.
+    pub cross_track_m: f64,
+}
+
+impl TrackRow {
+    fn values(&self) -> [f64; 12] {
+        [
+            self.t_s,
+            self.x_m,
+            self.y_m,
+            self.heading_rad,
+            self.speed_mps,
+            self.x_ref_m,
+            self.y_ref_m,
+            self.heading_ref_rad,
+            self.speed_ref_mps,
+            self.amplitude_v,
+            self.bias_v,
+            self.cross_track_m,
+        ]
+    }
+}
+
+/// The result of a tracking run (complete, or cut short by Ctrl-C).
+#[derive(Debug, Clone)]
+pub struct TrackRun {
+    /// Rows at the output rate.
+    pub rows: Vec<TrackRow>,
+    /// One row per controller step, with the reference actually followed.
+    pub record: ClosedLoopRecord,
+    /// The planned references at the controller's instants (time-indexed heading), for the
+    /// plots of `los` mode.
+    pub planned_heading: Vec<(f64, f64)>,
+    /// Largest and RMS `|cross-track|` over every vehicle sample, m.
+    pub max_cross_track_m: f64,
+    /// RMS cross-track distance, m.
+    pub rms_cross_track_m: f64,
+    /// When the largest deviation occurred, s.
+    pub max_cross_track_t_s: f64,
+    /// Final position (mean over the last drive period), m.
+    pub final_xy_m: (f64, f64),
+    /// Final heading (mean over the last drive period), rad.
+    pub final_heading_rad: f64,
+    /// Simulated time reached, s.
+    pub t_end_s: f64,
+    /// Wall-clock time of the run.
+    pub wall: Duration,
+    /// Clearance of the actual path from the original obstacles.
+    pub clearance: PathClearance,
+    /// Whether Ctrl-C stopped the run.
+    pub interrupted: bool,
+    /// Controller kind and scenario name, for reports.
+    pub controller: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// Tracking settings used.
+    pub tracking: TrackingConfig,
+}
+
+/// The state shared by the controller adapter and the sample callback. The closed loop
+/// borrows both at once, so they meet here rather than through references.
+#[derive(Debug)]
+struct Shared {
+    tracker: PathTracker,
+    /// The latest projection of the vehicle on the planned path.
+    latest: Option<ipmc_plan::Projection>,
+    /// The reference in force (what the controller followed at its last step).
+    in_force: Reference,
+    /// Every controller step.
+    steps: Vec<LoopSample>,
+}
+
+fn lock(shared: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
+    // A panic elsewhere cannot leave the data half-written in a way that matters for a
+    // report, so a poisoned lock is simply taken over.
+    shared
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// The controller adapter: line-of-sight heading in `los` mode, and the step log.
+struct Guided {
+    inner: Box<dyn Controller>,
+    shared: Arc<Mutex<Shared>>,
+    mode: TrackMode,
+    lookahead_m: f64,
+}
+
+impl Controller for Guided {
+    fn step(
+        &mut self,
+        reference: &Reference,
+        measurement: &Measurement,
+        dt_s: f64,
+    ) -> Result<Command, ControlError> {
+        let mut sh = lock(&self.shared);
+        let r = match (self.mode, sh.latest) {
+            (TrackMode::Los, Some(p)) => Reference {
+                speed_ref_mps: reference.speed_ref_mps,
+                heading_ref_rad: los_heading(&p, self.lookahead_m),
+            },
+            _ => *reference,
+        };
+        let command = self.inner.step(&r, measurement, dt_s)?;
+        sh.in_force = r;
+        sh.steps.push(LoopSample {
+            t_s: measurement.t_s,
+            reference: r,
+            measurement: *measurement,
+            command,
+            telemetry: self.inner.telemetry(),
+        });
+        Ok(command)
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+
+    fn prefers_averaged_heading(&self) -> bool {
+        self.inner.prefers_averaged_heading()
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        self.inner.telemetry()
+    }
+}
+
+/// The vehicle adapter: progress and Ctrl-C.
+struct Stoppable<'a> {
+    inner: SimVehicle,
+    progress: &'a Progress,
+}
+
+/// The message the vehicle adapter stops the loop with.
+const STOPPED: &str = "stopped by Ctrl-C";
+
+impl Vehicle for Stoppable<'_> {
+    type Sample = Sample;
+
+    fn t_s(&self) -> f64 {
+        self.inner.t_s()
+    }
+
+    fn apply(&mut self, command: &Command) -> Result<(), ControlError> {
+        self.inner.apply(command)
+    }
+
+    fn advance(
+        &mut self,
+        t_end_s: f64,
+        rate_hz: f64,
+        on_sample: &mut dyn FnMut(&Sample),
+    ) -> Result<(), ControlError> {
+        if shutdown::requested() {
+            return Err(ControlError::Simulation {
+                t_s: self.inner.t_s(),
+                message: STOPPED.into(),
+            });
+        }
+        self.inner.advance(t_end_s, rate_hz, on_sample)?;
+        self.progress.set_position(t_end_s.floor() as u64);
+        Ok(())
+    }
+
+    fn observe(s: &Sample) -> (f64, f64, f64) {
+        SimVehicle::observe(s)
+    }
+}
+
+/// Loads the scenario and checks it describes a vehicle.
+pub fn load_scenario(path: Option<&Path>) -> anyhow::Result<Scenario> {
+    let sc = scenario::load(path, &[])?;
+    if sc.model.kind != ModelKind::Vehicle {
+        anyhow::bail!(
+            "{}: `--track` needs a free-swimming vehicle (`model.kind: vehicle`); a clamped strip cannot follow a path",
+            sc.source
+        );
+    }
+    Ok(sc)
+}
+
+/// The planned position at time `t_s`, interpolated in the reference samples.
+fn planned_xy(refs: &[ipmc_plan::Reference], t_s: f64) -> (f64, f64) {
+    let k = refs.partition_point(|r| r.t_s <= t_s);
+    if k == 0 {
+        return (refs[0].x_ref_m, refs[0].y_ref_m);
+    }
+    if k == refs.len() {
+        let l = &refs[refs.len() - 1];
+        return (l.x_ref_m, l.y_ref_m);
+    }
+    let (a, b) = (&refs[k - 1], &refs[k]);
+    let w = if b.t_s > a.t_s {
+        (t_s - a.t_s) / (b.t_s - a.t_s)
+    } else {
+        1.0
+    };
+    (
+        a.x_ref_m + w * (b.x_ref_m - a.x_ref_m),
+        a.y_ref_m + w * (b.y_ref_m - a.y_ref_m),
+    )
+}
+
+/// Runs the closed loop on the planned path.
+pub fn run_tracking(
+    sc: &Scenario,
+    world: &World,
+    path: &ipmc_plan::Path,
+    refs: &[ipmc_plan::Reference],
+    opts: &TrackOptions,
+) -> anyhow::Result<TrackRun> {
+    let ctrl_cfg = sc
+        .file
+        .controller
+        .clone()
+        .unwrap_or_else(|| ControllerConfig::Pi(Default::default()));
+    let inner = ctrl_cfg.build_with("controller", |p: &Path| {
+        let full = sc.base_dir.join(p);
+        let cfg: ipmc_control::plant::LinearPlantConfig = crate::yaml::load_yaml(&full)?;
+        Ok::<_, anyhow::Error>(ipmc_control::plant::LinearPlant::from_config(
+            &cfg,
+            "controller.plant",
+        )?)
+    })?;
+    let controller_name = inner.name().to_string();
+    let schedule = ReferenceSchedule::from_samples(
+        refs.iter()
+            .map(|r| (r.t_s, r.speed_ref_mps, r.heading_ref_rad))
+            .collect(),
+        "planned references",
+    )?;
+    // The vehicle starts at rest at the map's start pose: the planner's pose is the head's
+    // centre of mass and heading, which are the first three coordinates of eq 4.16's state.
+    let effects = ipmc_model::effects::build_effects(
+        &sc.file.effects,
+        &ipmc_model::effects::BuildContext {
+            model: &sc.model,
+            horizon_s: opts.duration_s,
+        },
+    )?;
+    let model = ipmc_model::VehicleModel::new(&sc.model, effects)
+        .with_context(|| format!("building the vehicle of {}", sc.source))?;
+    let start = world.problem.start;
+    let mut y0 = model.rest_state();
+    y0[0] = start.x_m;
+    y0[1] = start.y_m;
+    y0[2] = start.heading_rad;
+    let limit_v = sc.file.input.limit_v();
+    let rest = Arc::new(ipmc_model::SineDrive {
+        amplitude_v: 0.0,
+        bias_v: 0.0,
+        frequency_hz: 2.0,
+        limit_v,
+    });
+    let sim = ipmc_model::sim::Simulator::from_state(model, &sc.file.solver, rest, 0.0, &y0)?;
+
+    let shared = Arc::new(Mutex::new(Shared {
+        tracker: PathTracker::new(PathTrack::from_path(path), opts.tracking.search_window_m),
+        latest: None,
+        in_force: schedule.at(0.0),
+        steps: Vec::new(),
+    }));
+    let mut guided = Guided {
+        inner,
+        shared: shared.clone(),
+        mode: opts.tracking.mode,
+        lookahead_m: opts.tracking.lookahead_m,
+    };
+    let progress = Progress::new(opts.duration_s.ceil() as u64, "tracking (s)");
+    let mut vehicle = Stoppable {
+        inner: SimVehicle::new(sim, limit_v),
+        progress: &progress,
+    };
+
+    let comments = [
+        format!(
+            "ipmc plan {} --track {} (ipmc {})",
+            opts.map_path.display(),
+            sc.source,
+            env!("CARGO_PKG_VERSION")
+        ),
+        format!(
+            "controller: {controller_name}; tracking mode: {}; look-ahead {} m",
+            opts.tracking.mode.name(),
+            opts.tracking.lookahead_m
+        ),
+        "x_m, y_m, heading_rad, speed_mps: the simulated head (eq 4.16, 5.1); x_ref_m, y_ref_m: the planned position at t (ch 7.2)".to_string(),
+        "heading_ref_rad: the heading reference the controller followed; cross_track_m: signed distance from the planned path, positive to its left".to_string(),
+    ];
+    let comment_refs: Vec<&str> = comments.iter().map(String::as_str).collect();
+    let mut csv = match &opts.out {
+        Some(p) => Some(
+            TableWriter::create_with_comments(p, &comment_refs, &TRACK_COLUMNS)
+                .with_context(|| format!("creating {}", p.display()))?,
+        ),
+        None => None,
+    };
+
+    let dt_out = 1.0 / opts.rate_hz;
+    let mut next_out = 0.0;
+    let mut rows = Vec::new();
+    let mut write_err: Option<anyhow::Error> = None;
+    let (mut sum_e2, mut n_e, mut max_e, mut max_e_t) = (0.0, 0usize, 0.0_f64, 0.0);
+    // The last drive period of samples, for the final pose (the head wobbles with each
+    // stroke; the mean over one period is the pose a camera averaging over it would give).
+    let mut last_period: VecDeque<(f64, f64, f64, f64)> = VecDeque::new();
+    let mut t_last = 0.0;
+    let started = Instant::now();
+    let result = closed_loop::run(
+        &mut vehicle,
+        &mut guided,
+        &schedule,
+        &sc.file.closed_loop,
+        opts.duration_s,
+        &mut |s: &Sample, _r, c| {
+            let mut sh = lock(&shared);
+            let p = sh.tracker.update(Vec2::new(s.x_m, s.y_m));
+            sh.latest = p;
+            let e = p.map_or(f64::NAN, |p| p.cross_track_m);
+            sum_e2 += e * e;
+            n_e += 1;
+            if e.abs() > max_e {
+                max_e = e.abs();
+                max_e_t = s.t_s;
+            }
+            t_last = s.t_s;
+            let period_s = 1.0 / c.frequency_hz.max(1e-6);
+            last_period.push_back((s.t_s, s.x_m, s.y_m, s.heading_rad));
+            while last_period
+                .front()
+                .is_some_and(|f| f.0 <= s.t_s - period_s + 1e-9)
+            {
+                last_period.pop_front();
+            }
+            if s.t_s + 1e-9 < next_out {
+                return;
+            }
+            next_out += dt_out;
+            let (x_ref_m, y_ref_m) = planned_xy(refs, s.t_s);
+            let row = TrackRow {
+                t_s: s.t_s,
+                x_m: s.x_m,
+                y_m: s.y_m,
+                heading_rad: s.heading_rad,
+                speed_mps: s.speed_mps,
+                x_ref_m,
+                y_ref_m,
+                heading_ref_rad: sh.in_force.heading_ref_rad,
+                speed_ref_mps: sh.in_force.speed_ref_mps,
+                amplitude_v: c.amplitude_v,
+                bias_v: c.bias_v,
+                cross_track_m: e,
+            };
+            if let Some(w) = csv.as_mut() {
+                if let Err(err) = w.write_row(&row.values()) {
+                    write_err.get_or_insert(err.into());
+                }
+            }
+            rows.push(row);
+        },
+    );
+    progress.finish();
+    let wall = started.elapsed();
+    let csv_result = csv.map(|w| w.finish());
+    let interrupted = match result {
+        Ok(_) => false,
+        Err(ControlError::Simulation { message, .. }) if message == STOPPED => true,
+        Err(e) => {
+            // The rows so far were written (and flushed above) before reporting.
+            return Err(anyhow::Error::new(e).context(format!(
+                "tracking with {} failed; the rows up to t = {t_last:.3} s were written",
+                sc.name()
+            )));
+        }
+    };
+    if let Some(e) = write_err {
+        return Err(e);
+    }
+    if let Some(r) = csv_result {
+        r?;
+    }
+    let steps = std::mem::take(&mut lock(&shared).steps);
+    let planned_heading = steps
+        .iter()
+        .map(|s| (s.t_s, schedule.at(s.t_s).heading_ref_rad))
+        .collect();
+    let n = last_period.len().max(1) as f64;
+    let fx = last_period.iter().map(|s| s.1).sum::<f64>() / n;
+    let fy = last_period.iter().map(|s| s.2).sum::<f64>() / n;
+    let fh = last_period.iter().map(|s| s.3).sum::<f64>() / n;
+    let poses: Vec<(f64, Pose)> = rows
+        .iter()
+        .map(|r| (r.t_s, Pose::new(r.x_m, r.y_m, r.heading_rad)))
+        .collect();
+    let clearance = actual_path_clearance(world, &poses);
+    Ok(TrackRun {
+        rows,
+        record: ClosedLoopRecord {
+            controller: controller_name.clone(),
+            samples: steps,
+        },
+        planned_heading,
+        max_cross_track_m: max_e,
+        rms_cross_track_m: (sum_e2 / n_e.max(1) as f64).sqrt(),
+        max_cross_track_t_s: max_e_t,
+        final_xy_m: (fx, fy),
+        final_heading_rad: fh,
+        t_end_s: t_last,
+        wall,
+        clearance,
+        interrupted,
+        controller: controller_name,
+        scenario: sc.name(),
+        tracking: opts.tracking,
+    })
+}
+
+/// Prints the tracking report: cross-track deviation, final errors, the controller's
+/// metrics and the clearance of the actual path (a collision is a warning, not an error).
+pub fn print_report(run: &TrackRun, world: &World) {
+    let goal = world.problem.goal;
+    let (fx, fy) = run.final_xy_m;
+    let pos_err = ((fx - goal.x_m).powi(2) + (fy - goal.y_m).powi(2)).sqrt();
+    let head_err = wrap_angle(run.final_heading_rad - goal.heading_rad);
+    println!(
+        "tracking:      {} on {}, controller {}",
+        run.tracking.mode.name(),
+        run.scenario,
+        run.controller
+    );
+    if run.tracking.mode == TrackMode::Los {
+        println!(
+            "               line-of-sight look-ahead {:.3} m",
+            run.tracking.lookahead_m
+        );
+    }
+    println!(
+        "               {:.1} s simulated in {:.1} s{}",
+        run.t_end_s,
+        run.wall.as_secs_f64(),
+        if run.interrupted {
+            " (stopped by Ctrl-C: the results below cover the part computed)"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "cross-track:   max {:.2} mm at t = {:.1} s, RMS {:.2} mm (distance of the head's centre of mass from the planned path)",
+        run.max_cross_track_m * 1e3,
+        run.max_cross_track_t_s,
+        run.rms_cross_track_m * 1e3
+    );
+    println!(
+        "final pose:    ({:.4}, {:.4}) m, {:.2} deg (mean over the last stroke); to the goal {:.4} m, {:+.2} deg",
+        fx,
+        fy,
+        run.final_heading_rad.to_degrees(),
+        pos_err,
+        head_err.to_degrees()
+    );
+    let m = ipmc_control::metrics::compute(&run.record);
+    println!(
+        "controller:    {} steps; the references vary continuously, so per-step rise and settling times do not apply",
+        run.record.samples.len()
+    );
+    for (ch, scale, unit) in [
+        (&m.speed, 1e3, "mm/s"),
+        (&m.heading, 180.0 / std::f64::consts::PI, "deg"),
+    ] {
+        println!(
+            "  {:<7} rms error {:.4} {unit}, effort rms {:.3} V, variation {:.2} V, saturated {:.2} s",
+            ch.channel,
+            ch.rms_error * scale,
+            ch.effort_rms_v,
+            ch.effort_variation_v,
+            ch.saturation_time_s
+        );
+    }
+    let c = &run.clearance;
+    if c.min_body_m.is_finite() {
+        println!(
+            "clearance:     actual path: body {:.4} m from {} at t = {:.1} s (centre line {:.4} m), walls {:.4} m ({} poses checked with parry2d against the original obstacles)",
+            c.min_body_m,
+            c.nearest.as_ref().map_or("-".to_string(), |n| n.describe()),
+            c.min_body_t_s,
+            c.min_line_m,
+            c.min_wall_m,
+            c.poses
+        );
+    } else {
+        println!(
+            "clearance:     actual path: no obstacles; walls {:.4} m",
+            c.min_wall_m
+        );
+    }
+    if let Some((t, what)) = &c.first_collision {
+        eprintln!(
+            "warning: the actual path collides: the vehicle body touches {} at t = {t:.1} s ({} of {} poses in contact); {}",
+            what.describe(),
+            c.colliding_poses,
+            c.poses,
+            match run.tracking.mode {
+                TrackMode::Seed => "try --track-mode los or a larger vehicle.safety_margin_m",
+                TrackMode::Los => "a larger vehicle.safety_margin_m keeps the plan farther from it",
+            }
+        );
+        println!(
+            "collision:     yes, first at t = {t:.1} s with {}",
+            what.describe()
+        );
+    } else {
+        println!(
+            "collision:     none: the actual path stays clear of the original obstacles and walls"
+        );
+    }
+}
+
+/// The fig 7.7 panels: speed, heading, voltage and cross-track against time.
+pub fn tracking_figure(run: &TrackRun) -> String {
+    use crate::svg::{Figure, Plot, Series};
+    let s = &run.record.samples;
+    // About 2000 points per series keep the file small and the lines readable.
+    let stride = (s.len() / 2000).max(1);
+    let pick = |f: &dyn Fn(&LoopSample) -> f64| -> Vec<(f64, f64)> {
+        s.iter().step_by(stride).map(|x| (x.t_s, f(x))).collect()
+    };
+    let deg = 180.0 / std::f64::consts::PI;
+    let mut heading = Plot::new("(b) Heading", "t (s)", "heading (deg)")
+        .with(Series::line(
+            "heading (controller's measurement)",
+            pick(&|x| x.measurement.heading_rad * deg),
+        ))
+        .with(Series::dashed(
+            "heading reference followed",
+            pick(&|x| x.reference.heading_ref_rad * deg),
+        ));
+    if run.tracking.mode == TrackMode::Los {
+        heading.push(Series::dashed(
+            "planned heading (ch 7.2)",
+            run.planned_heading
+                .iter()
+                .step_by(stride)
+                .map(|(t, h)| (*t, h * deg))
+                .collect(),
+        ));
+    }
+    let stride_rows = (run.rows.len() / 2000).max(1);
+    Figure::new(&format!(
+        "ipmc plan --track: {} ({}), fig 7.7",
+        run.controller,
+        match run.tracking.mode {
+            TrackMode::Seed => "seed mode",
+            TrackMode::Los => "line-of-sight mode",
+        }
+    ))
+    .with(
+        Plot::new("(a) Speed", "t (s)", "speed (mm/s)")
+            .with(Series::line(
+                "speed (stroke average)",
+                pick(&|x| x.measurement.speed_mps * 1e3),
+            ))
+            .with(Series::dashed(
+                "speed reference",
+                pick(&|x| x.reference.speed_ref_mps * 1e3),
+            )),
+    )
+    .with(heading)
+    .with(
+        Plot::new("(c) Voltage", "t (s)", "voltage (V)")
+            .with(Series::line(
+                "amplitude A",
+                pick(&|x| x.command.amplitude_v),
+            ))
+            .with(Series::line("bias B", pick(&|x| x.command.bias_v))),
+    )
+    .with(
+        Plot::new("Cross-track distance", "t (s)", "cross-track (mm)").with(Series::line(
+            "e (positive left of the path)",
+            run.rows
+                .iter()
+                .step_by(stride_rows)
+                .map(|r| (r.t_s, r.cross_track_m * 1e3))
+                .collect(),
+        )),
+    )
+    .to_svg()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn planned_position_interpolates_and_holds_at_the_ends() {
+        let r = |t_s: f64, x: f64| ipmc_plan::Reference {
+            t_s,
+            x_ref_m: x,
+            y_ref_m: 2.0 * x,
+            heading_ref_rad: 0.0,
+            speed_ref_mps: 0.005,
+        };
+        let refs = [r(0.0, 0.1), r(1.0, 0.2), r(2.0, 0.4)];
+        assert_eq!(planned_xy(&refs, -1.0), (0.1, 0.2));
+        let (x, y) = planned_xy(&refs, 1.5);
+        assert!((x - 0.3).abs() < 1e-15 && (y - 0.6).abs() < 1e-15);
+        assert_eq!(planned_xy(&refs, 5.0), (0.4, 0.8));
+    }
+}
