@@ -225,10 +225,14 @@ fn max_abs_cross_track(rows: &[Vec<f64>]) -> f64 {
     rows.iter().map(|r| r[11].abs()).fold(0.0, f64::max)
 }
 
-/// Largest cross-track distance measured with line-of-sight correction on the short map.
-/// The short-swerve run gives MEASURED_LOS_SHORT_MM (see docs/planning.md); the bound
-/// leaves room for solver and platform differences.
-const LOS_SHORT_BOUND_M: f64 = 0.006;
+fn rms_cross_track(rows: &[Vec<f64>]) -> f64 {
+    (rows.iter().map(|r| r[11] * r[11]).sum::<f64>() / rows.len() as f64).sqrt()
+}
+
+/// Bound on the largest cross-track distance with line-of-sight correction (default
+/// look-ahead 0.02 m) on the short map: measured 7.0 mm (docs/planning.md); the bound
+/// leaves room for solver and platform differences. The seed's scheme drifts 43 mm there.
+const LOS_SHORT_BOUND_M: f64 = 0.010;
 
 #[test]
 fn track_short_map_with_line_of_sight_stays_on_the_path() {
@@ -274,9 +278,12 @@ fn track_short_map_with_line_of_sight_stays_on_the_path() {
     assert!((rows[0][1] - 0.13).abs() < 1e-12 && rows[0][2].abs() < 1e-12);
     let max_e = max_abs_cross_track(&rows);
     assert!(max_e < LOS_SHORT_BOUND_M, "max cross-track {max_e} m");
-    // It swims forward and ends near the goal (0.40, 0.0).
+    // It swims forward and ends near the goal (0.44, 0.0): measured 10 mm short of it.
     let last = rows.last().unwrap();
-    assert!(last[1] > 0.36, "final x {}", last[1]);
+    assert!(
+        (last[1] - 0.44).abs() < 0.025 && last[2].abs() < 0.01,
+        "final {last:?}"
+    );
     let drawing = std::fs::read_to_string(&svg).unwrap();
     assert_contains(&drawing, "actual path (max cross-track");
     assert_contains(&drawing, "tracked in line-of-sight mode (fig 7.6)");
@@ -368,7 +375,7 @@ fn track_with_a_bad_scenario_gives_a_located_error() {
 #[ignore]
 fn track_table_7_1_both_modes() {
     let dir = temp_dir("plan-track-table-7-1");
-    let mut max = Vec::new();
+    let (mut max, mut rms) = (Vec::new(), Vec::new());
     for mode in ["seed", "los"] {
         let csv = dir.join(format!("track-{mode}.csv"));
         let out = run(

@@ -50,7 +50,7 @@ pub const CSV_COLUMNS: [&str; 5] = [
       # a 50 s path, the scenario's own controller (here the ch 5 P law)
 
 Put MAP before --track: a bare --track takes the embedded default vehicle (Tables 4.1-4.3).
-Tracking defaults come from the map's `tracking:` section (mode: seed, lookahead_m: 0.05).
+Tracking defaults come from the map's `tracking:` section (mode: seed, lookahead_m: 0.02).
 A collision of the actual path is reported as a warning; it does not change the exit status.
 
 Exit status: 0 with a verified path, 1 when no path exists (unreachable goal or search
@@ -84,7 +84,7 @@ pub struct Args {
     #[arg(long, value_name = "MODE", value_enum)]
     pub track_mode: Option<TrackModeArg>,
     /// Look-ahead distance of the line-of-sight correction (m); overrides
-    /// tracking.lookahead_m (default 0.05).
+    /// tracking.lookahead_m (default 0.02).
     #[arg(long, value_name = "METRES")]
     pub lookahead_m: Option<f64>,
     /// Simulated tracking time (s). Default: the references' time span.
@@ -141,7 +141,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(l) = args.lookahead_m {
         if !(l.is_finite() && l > 0.0) {
             anyhow::bail!(
-                "--lookahead-m {l}: must be a positive distance in metres (default 0.05)"
+                "--lookahead-m {l}: must be a positive distance in metres (default 0.02)"
             );
         }
         map.tracking.lookahead_m = l;
@@ -229,6 +229,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 out: args.track_out.clone(),
                 rate_hz: args.track_rate_hz,
                 map_path: args.map.clone(),
+                profile: ipmc_plan::speed_profile(report.path.length_m(), &map.timing)
+                    .map_err(|e| located(&file, e))?,
+                speed_range_mps: (map.timing.speed_min_mps, map.timing.speed_max_mps),
             };
             let run = track::run_tracking(sc, &world, &report.path, &refs, &opts)?;
             track::print_report(&run, &world);

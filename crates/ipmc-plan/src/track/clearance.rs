@@ -2,7 +2,8 @@
 //! the tank walls, with exact parry2d distance queries: for each recorded pose, the R x w
 //! body rectangle and its centre line (tail to centre of mass, the line the planner
 //! reasons about) against every convex part of every obstacle as the map gives it, not
-//! grown. A body distance of zero is a collision; it is a result to report, not an error.
+//! grown. A body distance of zero (touching or overlapping) is a collision; it is a result to
+//! report, not an error.
 
 use parry2d_f64::math::Pose as Iso;
 use parry2d_f64::query;
@@ -168,8 +169,9 @@ obstacles:
         assert!((c.min_body_m - 0.04).abs() < 1e-12, "{}", c.min_body_m);
         assert!(!c.collided());
         assert_eq!(c.poses, 71);
-        // The walls: bottom at 0, body corner at 0.14.
-        assert!((c.min_wall_m - 0.14).abs() < 1e-12, "{}", c.min_wall_m);
+        // The walls: the first tail (x = 0.1) and the last head (x = 0.9) are 0.1 m from the
+        // left and right walls; the body's lower edge is 0.14 m above the bottom.
+        assert!((c.min_wall_m - 0.1).abs() < 1e-12, "{}", c.min_wall_m);
         assert_eq!(
             c.nearest,
             Some(BodyContact::Obstacle {
@@ -191,13 +193,14 @@ obstacles:
             })
             .collect();
         let c = actual_path_clearance(&w, &poses);
-        // The body's top edge (0.205) reaches into the block once its head passes x = 0.4.
+        // The body's top edge (0.205) reaches into the block (from y = 0.2) while the body
+        // spans any of x = 0.4..0.6: touching counts, so from the head at x = 0.40 (t = 10 s)
+        // to the tail at x = 0.60 (head at 0.70), 31 poses.
         let (t, what) = c.first_collision.clone().unwrap();
         assert_eq!(what.describe(), "obstacle #0 'block'");
-        assert!((t - 10.5).abs() < 1e-12, "first collision at {t}");
+        assert!((t - 10.0).abs() < 1e-12, "first collision at {t}");
         assert_eq!(c.min_body_m, 0.0);
         assert!((c.min_line_m - 0.005).abs() < 1e-12);
-        // Heads from x = 0.41 to 0.9 overlap the block (tails reach back to 0.31).
-        assert_eq!(c.colliding_poses, 50);
+        assert_eq!(c.colliding_poses, 31);
     }
 }

@@ -4,7 +4,8 @@
 //! the discretized speed and heading references of ch 7.2 and nothing else, so the position
 //! is not fed back and the actual path drifts from the planned one. `los` keeps the speed
 //! reference and replaces the heading reference by the line-of-sight heading
-//! `psi = gamma(s*) - atan(e / Delta)` toward the planned path (see [`super::los_heading`]).
+//! `psi = gamma(s*) - atan(e / Delta)` toward the planned path (see [`super::los_heading`]),
+//! and can correct the speed reference by the along-track lag behind the planned pace.
 
 use serde::{Deserialize, Serialize};
 
@@ -32,11 +33,15 @@ impl TrackMode {
 }
 
 fn default_lookahead_m() -> f64 {
-    0.05
+    0.02
 }
 
 fn default_window_m() -> f64 {
     0.10
+}
+
+fn default_along_track_gain_per_s() -> f64 {
+    0.0
 }
 
 /// How the vehicle follows the path (the map's `tracking:` section).
@@ -46,10 +51,12 @@ pub struct TrackingConfig {
     /// `seed` or `los`. Default `seed`.
     #[serde(default)]
     pub mode: TrackMode,
-    /// Look-ahead distance `Delta` of the line-of-sight law, m. Default 0.05 m: one
-    /// centimetre off the path turns the heading reference by 11 degrees, and at the
-    /// 4-5 mm/s cruise of the Table 7.1 example the offset decays with a time constant of
-    /// about `Delta / v` = 10 s, slower than the heading loop, so the two do not fight.
+    /// Look-ahead distance `Delta` of the line-of-sight law, m. Default 0.02 m: 5 mm off
+    /// the path turns the heading reference by 14 degrees, and at the 5-7 mm/s cruise of
+    /// the shipped maps the offset decays with a time constant of about `Delta / v` = 3-4 s,
+    /// slower than the heading loop. Measured on the tethered vehicle (docs/planning.md),
+    /// 0.015-0.02 m gave the smallest deviations; longer look-aheads let the stroke's
+    /// sideslip hold the vehicle off the path.
     #[serde(default = "default_lookahead_m")]
     pub lookahead_m: f64,
     /// How far ahead of the last nearest point (arc length, m) the nearest point may jump
@@ -57,6 +64,14 @@ pub struct TrackingConfig {
     /// itself never snaps the vehicle to a later (or earlier) part of it.
     #[serde(default = "default_window_m")]
     pub search_window_m: f64,
+    /// `los` mode: speed-reference correction per metre of along-track lag behind the
+    /// planned pace, (m/s) per m = 1/s. Default 0: the planned speed, as in the seed. With
+    /// 0.05 a 2 cm lag asks for 1 mm/s more. The speed the controller measures is the magnitude of the
+    /// head's velocity, which includes the stroke's sideways wobble, so a vehicle tracking
+    /// the speed reference perfectly still falls behind the planned position; the corrected
+    /// reference stays within the map's reachable speed range.
+    #[serde(default = "default_along_track_gain_per_s")]
+    pub along_track_gain_per_s: f64,
 }
 
 impl Default for TrackingConfig {
@@ -65,6 +80,7 @@ impl Default for TrackingConfig {
             mode: TrackMode::default(),
             lookahead_m: default_lookahead_m(),
             search_window_m: default_window_m(),
+            along_track_gain_per_s: default_along_track_gain_per_s(),
         }
     }
 }
@@ -79,11 +95,49 @@ impl TrackingConfig {
             if !(v.is_finite() && v > 0.0) {
                 return Err(PlanError::config(
                     field,
-                    format!("{v} is not a positive distance in metres"),
-                    "use a positive value such as 0.05 (the default look-ahead) or 0.10 (the default window)",
+                    format!("{v} is not a positive number"),
+                    "use a positive value: the defaults are lookahead_m 0.02 and search_window_m 0.10",
                 ));
             }
         }
+        let g = self.along_track_gain_per_s;
+        if !(g.is_finite() && g >= 0.0) {
+            return Err(PlanError::config(
+                "tracking.along_track_gain_per_s",
+                format!("{g} is not a non-negative gain in 1/s"),
+                "use 0 (no speed correction) or a small positive value such as 0.05",
+            ));
+        }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_and_located_validation() {
+        let c: TrackingConfig = serde_yaml::from_str("mode: los").unwrap();
+        assert_eq!(c.mode, TrackMode::Los);
+        assert_eq!(c.lookahead_m, 0.02);
+        assert_eq!(c.along_track_gain_per_s, 0.0);
+        assert!(c.validate().is_ok());
+        let bad = TrackingConfig {
+            lookahead_m: 0.0,
+            ..c
+        };
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(
+            e.starts_with("tracking.lookahead_m: 0 is not a positive"),
+            "{e}"
+        );
+        let bad = TrackingConfig {
+            along_track_gain_per_s: -1.0,
+            ..c
+        };
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("tracking.along_track_gain_per_s"), "{e}");
+        assert!(serde_yaml::from_str::<TrackingConfig>("look_ahead_m: 1").is_err());
     }
 }

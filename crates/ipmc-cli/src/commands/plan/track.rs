@@ -11,8 +11,10 @@
 //!   untouched, which is the seed's scheme: position is never fed back, so the actual path
 //!   drifts. In `los` mode it replaces the heading reference by the line-of-sight heading
 //!   toward the planned path, `gamma(s*) - atan(e / Delta)` (`ipmc_plan::los_heading`), from
-//!   the latest vehicle position. Either way it records every controller step with the
-//!   reference the controller really followed, so the metrics survive a Ctrl-C.
+//!   the latest vehicle position, and adds `along_track_gain_per_s * (s_plan(t) - s*)` to
+//!   the speed reference (off by default). Either way it
+//!   records every controller step with the reference the controller really followed, so
+//!   the metrics survive a Ctrl-C.
 //! - [`Stoppable`] wraps the simulated vehicle: it advances the progress bar and ends the
 //!   run at the next control step after Ctrl-C.
 
@@ -29,7 +31,7 @@ use ipmc_control::{Command, ControlError, Controller, ControllerConfig, Measurem
 use ipmc_model::{ModelKind, Sample};
 use ipmc_plan::{
     actual_path_clearance, los_heading, wrap_angle, PathClearance, PathTrack, PathTracker, Pose,
-    TrackMode, TrackingConfig, Vec2, World,
+    Projection, SpeedProfile, TrackMode, TrackingConfig, Vec2, World,
 };
 
 use crate::progress::Progress;
@@ -66,6 +68,10 @@ pub struct TrackOptions {
     pub rate_hz: f64,
     /// The map file, for CSV comments.
     pub map_path: PathBuf,
+    /// The planned pace along the path (ch 7.2).
+    pub profile: SpeedProfile,
+    /// Reachable speed range (the map's timing), m/s.
+    pub speed_range_mps: (f64, f64),
 }
 
 /// One output row (the columns of [`TRACK_COLUMNS`]).
@@ -144,7 +150,7 @@ pub struct TrackRun {
     pub clearance: PathClearance,
     /// Whether Ctrl-C stopped the run.
     pub interrupted: bool,
-    /// Controller kind and scenario name, for reports.
+    /// Controller kind, for reports.
     pub controller: String,
     /// Scenario name.
     pub scenario: String,
@@ -177,8 +183,25 @@ fn lock(shared: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
 struct Guided {
     inner: Box<dyn Controller>,
     shared: Arc<Mutex<Shared>>,
-    mode: TrackMode,
-    lookahead_m: f64,
+    tracking: TrackingConfig,
+    /// The planned pace: arc length reached at each time.
+    profile: SpeedProfile,
+    /// Reachable speed range, m/s.
+    speed_range_mps: (f64, f64),
+}
+
+impl Guided {
+    /// The `los` references at a control instant, given the vehicle's projection on the path.
+    fn los_reference(&self, reference: &Reference, m: &Measurement, p: &Projection) -> Reference {
+        let cfg = &self.tracking;
+        let lag_m = self.profile.distance_at(m.t_s) - p.s_m;
+        let (v_lo, v_hi) = self.speed_range_mps;
+        Reference {
+            speed_ref_mps: (reference.speed_ref_mps + cfg.along_track_gain_per_s * lag_m)
+                .clamp(v_lo, v_hi),
+            heading_ref_rad: los_heading(p, cfg.lookahead_m),
+        }
+    }
 }
 
 impl Controller for Guided {
@@ -189,11 +212,8 @@ impl Controller for Guided {
         dt_s: f64,
     ) -> Result<Command, ControlError> {
         let mut sh = lock(&self.shared);
-        let r = match (self.mode, sh.latest) {
-            (TrackMode::Los, Some(p)) => Reference {
-                speed_ref_mps: reference.speed_ref_mps,
-                heading_ref_rad: los_heading(&p, self.lookahead_m),
-            },
+        let r = match (self.tracking.mode, sh.latest) {
+            (TrackMode::Los, Some(p)) => self.los_reference(reference, measurement, &p),
             _ => *reference,
         };
         let command = self.inner.step(&r, measurement, dt_s)?;
@@ -363,8 +383,9 @@ pub fn run_tracking(
     let mut guided = Guided {
         inner,
         shared: shared.clone(),
-        mode: opts.tracking.mode,
-        lookahead_m: opts.tracking.lookahead_m,
+        tracking: opts.tracking,
+        profile: opts.profile,
+        speed_range_mps: opts.speed_range_mps,
     };
     let progress = Progress::new(opts.duration_s.ceil() as u64, "tracking (s)");
     let mut vehicle = Stoppable {
@@ -380,9 +401,10 @@ pub fn run_tracking(
             env!("CARGO_PKG_VERSION")
         ),
         format!(
-            "controller: {controller_name}; tracking mode: {}; look-ahead {} m",
+            "controller: {controller_name}; tracking mode: {}; look-ahead {} m, along-track gain {} 1/s",
             opts.tracking.mode.name(),
-            opts.tracking.lookahead_m
+            opts.tracking.lookahead_m,
+            opts.tracking.along_track_gain_per_s
         ),
         "x_m, y_m, heading_rad, speed_mps: the simulated head (eq 4.16, 5.1); x_ref_m, y_ref_m: the planned position at t (ch 7.2)".to_string(),
         "heading_ref_rad: the heading reference the controller followed; cross_track_m: signed distance from the planned path, positive to its left".to_string(),
@@ -530,8 +552,8 @@ pub fn print_report(run: &TrackRun, world: &World) {
     );
     if run.tracking.mode == TrackMode::Los {
         println!(
-            "               line-of-sight look-ahead {:.3} m",
-            run.tracking.lookahead_m
+            "               line-of-sight look-ahead {:.3} m, along-track gain {} 1/s",
+            run.tracking.lookahead_m, run.tracking.along_track_gain_per_s
         );
     }
     println!(
