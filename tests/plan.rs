@@ -332,26 +332,43 @@ fn track_short_map_in_seed_mode_with_the_scenarios_controller() {
 #[test]
 fn track_with_a_bad_scenario_gives_a_located_error() {
     let dir = temp_dir("plan-track-bad");
-    let bad = dir.join("bad-controller.yaml");
-    std::fs::write(
-        &bad,
-        "preset: tethered\ncontroller:\n  kind: pi\n  speed_gain: 3\n",
-    )
-    .unwrap();
     let csv = dir.join("track.csv");
-    let out = run(
-        ipmc()
-            .args(["plan", &map_path("short-swerve.yaml"), "--track"])
-            .arg(&bad)
-            .arg("--track-out")
-            .arg(&csv),
-        false,
+    let mut check = |name: &str, text: &str, needles: &[&str]| {
+        let bad = dir.join(name);
+        std::fs::write(&bad, text).unwrap();
+        let out = run(
+            ipmc()
+                .args(["plan", &map_path("short-swerve.yaml"), "--track"])
+                .arg(&bad)
+                .arg("--track-out")
+                .arg(&csv),
+            false,
+        );
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        for n in needles {
+            assert_contains(&err, n);
+        }
+        assert!(!csv.exists(), "nothing may be written for a bad scenario");
+    };
+    check(
+        "bad-loop.yaml",
+        "preset: tethered\nclosed_loop:\n  control_period_s: fast\n",
+        &[
+            "bad-loop.yaml:3:21",
+            "closed_loop.control_period_s",
+            "hint:",
+        ],
     );
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_contains(&err, "bad-controller.yaml:4");
-    assert_contains(&err, "speed_gain");
-    assert!(!csv.exists(), "nothing may be written for a bad scenario");
+    check(
+        "bad-controller.yaml",
+        "preset: tethered\ncontroller:\n  kind: pi\n  speed_gain: 3\n",
+        &[
+            "bad-controller.yaml",
+            "unknown field `speed_gain`",
+            "speed_gain_v_per_mps",
+        ],
+    );
     // Tracking options without --track are refused with the fix.
     let out = run(
         ipmc().args([
@@ -375,7 +392,7 @@ fn track_with_a_bad_scenario_gives_a_located_error() {
 #[ignore]
 fn track_table_7_1_both_modes() {
     let dir = temp_dir("plan-track-table-7-1");
-    let (mut max, mut rms) = (Vec::new(), Vec::new());
+    let (mut max, mut rms): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     for mode in ["seed", "los"] {
         let csv = dir.join(format!("track-{mode}.csv"));
         let out = run(
