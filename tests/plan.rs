@@ -333,7 +333,7 @@ fn track_short_map_in_seed_mode_with_the_scenarios_controller() {
 fn track_with_a_bad_scenario_gives_a_located_error() {
     let dir = temp_dir("plan-track-bad");
     let csv = dir.join("track.csv");
-    let mut check = |name: &str, text: &str, needles: &[&str]| {
+    let check = |name: &str, text: &str, needles: &[&str]| {
         let bad = dir.join(name);
         std::fs::write(&bad, text).unwrap();
         let out = run(
