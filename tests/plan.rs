@@ -443,3 +443,50 @@ fn track_table_7_1_both_modes() {
 /// Bound on the largest cross-track distance with line-of-sight correction on the Table
 /// 7.1 map: measured 20.1 mm, at the last corner.
 const LOS_TABLE_7_1_BOUND_M: f64 = 0.025;
+
+#[test]
+fn track_ctrl_c_writes_what_was_computed_and_exits_130() {
+    use std::process::{Command, Stdio};
+    let dir = temp_dir("plan-track-sigint");
+    let csv = dir.join("track.csv");
+    let svg = dir.join("map.svg");
+    let child = ipmc()
+        .args([
+            "plan",
+            &map_path("table-7-1.yaml"),
+            "--track",
+            "--track-out",
+        ])
+        .arg(&csv)
+        .arg("--svg")
+        .arg(&svg)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn ipmc plan --track");
+    // Wait until the run is under way (the CSV is written in buffered chunks).
+    let started = std::time::Instant::now();
+    while std::fs::metadata(&csv).map_or(0, |m| m.len()) < 20_000 {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "the tracking run wrote no rows"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill -INT");
+    assert!(status.success());
+    let out = child.wait_with_output().expect("plan output");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert_contains(&stderr, "stopped by Ctrl-C; the part computed was written");
+    assert_contains(
+        &String::from_utf8_lossy(&out.stdout),
+        "(stopped by Ctrl-C: the results below cover the part computed)",
+    );
+    let rows = read_track_csv(&csv);
+    assert!(rows.len() > 50 && rows.len() < 3001, "{} rows", rows.len());
+    assert_contains(&std::fs::read_to_string(&svg).unwrap(), "actual path");
+}
