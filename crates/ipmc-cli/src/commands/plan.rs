@@ -94,7 +94,7 @@ pub struct Args {
     /// y_ref_m, heading_ref_rad, speed_ref_mps, amplitude_v, bias_v, cross_track_m).
     #[arg(long, value_name = "PATH")]
     pub track_out: Option<PathBuf>,
-    /// Rows per second of --track-out and of the drawn actual path. Default 10.
+    /// Rows per second of --track-out and of the drawn actual path.
     #[arg(long, value_name = "HZ", default_value_t = 10.0)]
     pub track_rate_hz: f64,
     /// Draw speed, heading, voltage and cross-track against time (fig 7.7) here.
