@@ -412,7 +412,10 @@ fn track_table_7_1_both_modes() {
                 .arg(dir.join(format!("fig7-7-{mode}.svg"))),
             true,
         );
-        println!("{}", String::from_utf8_lossy(&out.stdout));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        println!("{stdout}");
+        // The last corner's lock-up (docs/planning.md) is diagnosed in both modes.
+        assert_contains(&stdout, "stall:         from t = 2");
         let rows = read_track_csv(&csv);
         assert_eq!(rows.len(), 3001);
         max.push(max_abs_cross_track(&rows));

@@ -598,6 +598,11 @@ pub fn print_report(run: &TrackRun, world: &World) {
             ch.saturation_time_s
         );
     }
+    if let Some((t0, t1)) = first_stall(&run.record, STALL_MIN_S) {
+        println!(
+            "stall:         from t = {t0:.1} s to {t1:.1} s the bias sat at its limit with no amplitude left (|A| + |B| <= peak, bias first): the fin stopped beating and the vehicle coasted"
+        );
+    }
     let c = &run.clearance;
     if c.min_body_m.is_finite() {
         println!(
@@ -635,6 +640,35 @@ pub fn print_report(run: &TrackRun, world: &World) {
             "collision:     none: the actual path stays clear of the original obstacles and walls"
         );
     }
+}
+
+/// Shortest stall worth reporting, s.
+const STALL_MIN_S: f64 = 2.0;
+
+/// The first interval of at least `min_s` during which the bias was clipped and the
+/// amplitude zero: the ch 5 limits give the bias priority, so a large heading error can
+/// take all the voltage and stop the strokes, which also stops the turning that would
+/// reduce the error. Returns its start and end times.
+fn first_stall(record: &ClosedLoopRecord, min_s: f64) -> Option<(f64, f64)> {
+    let mut start: Option<f64> = None;
+    let mut last_t = f64::NAN;
+    for s in &record.samples {
+        let stalled = s.command.saturated.bias && s.command.amplitude_v.abs() < 1e-9;
+        match (stalled, start) {
+            (true, None) => start = Some(s.t_s),
+            (false, Some(t0)) => {
+                if last_t - t0 >= min_s {
+                    return Some((t0, last_t));
+                }
+                start = None;
+            }
+            _ => {}
+        }
+        last_t = s.t_s;
+    }
+    start
+        .filter(|t0| last_t - t0 >= min_s)
+        .map(|t0| (t0, last_t))
 }
 
 /// The fig 7.7 panels: speed, heading, voltage and cross-track against time.
@@ -711,6 +745,50 @@ pub fn tracking_figure(run: &TrackRun) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ipmc_control::controller::Saturation;
+
+    fn step(t_s: f64, amplitude_v: f64, bias_clipped: bool) -> LoopSample {
+        LoopSample {
+            t_s,
+            reference: Reference::default(),
+            measurement: Measurement::default(),
+            command: Command {
+                amplitude_v,
+                bias_v: 5.0,
+                frequency_hz: 2.0,
+                saturated: Saturation {
+                    amplitude: false,
+                    bias: bias_clipped,
+                },
+                reference_clamped: false,
+            },
+            telemetry: Telemetry::default(),
+        }
+    }
+
+    #[test]
+    fn stalls_are_found_only_when_long_enough() {
+        // 1 s of stall at 10-11 s (too short), then one from 20 s to the end at 25 s.
+        let samples = (0..=250)
+            .map(|k| {
+                let t = f64::from(k) * 0.1;
+                let stalled = (100..=110).contains(&k) || k >= 200;
+                step(t, if stalled { 0.0 } else { 1.5 }, stalled)
+            })
+            .collect();
+        let rec = ClosedLoopRecord {
+            controller: "pi".into(),
+            samples,
+        };
+        let (t0, t1) = first_stall(&rec, 2.0).unwrap();
+        assert!(
+            (t0 - 20.0).abs() < 1e-9 && (t1 - 25.0).abs() < 1e-9,
+            "{t0} {t1}"
+        );
+        assert!(first_stall(&rec, 6.0).is_none());
+        let (t0, _) = first_stall(&rec, 0.5).unwrap();
+        assert!((t0 - 10.0).abs() < 1e-9, "{t0}");
+    }
 
     #[test]
     fn planned_position_interpolates_and_holds_at_the_ends() {
