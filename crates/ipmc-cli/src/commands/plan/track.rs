@@ -17,6 +17,8 @@
 //!   the metrics survive a Ctrl-C.
 //! - [`Stoppable`] wraps the simulated vehicle: it advances the progress bar and ends the
 //!   run at the next control step after Ctrl-C.
+//!
+//! The printed report is in `report`, the fig 7.7 panels in `figure`.
 
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -30,14 +32,20 @@ use ipmc_control::reference::ReferenceSchedule;
 use ipmc_control::{Command, ControlError, Controller, ControllerConfig, Measurement, Reference};
 use ipmc_model::{ModelKind, Sample};
 use ipmc_plan::{
-    actual_path_clearance, los_heading, wrap_angle, PathClearance, PathTrack, PathTracker, Pose,
-    Projection, SpeedProfile, TrackMode, TrackingConfig, Vec2, World,
+    actual_path_clearance, los_heading, PathClearance, PathTrack, PathTracker, Pose, Projection,
+    SpeedProfile, TrackMode, TrackingConfig, Vec2, World,
 };
 
 use crate::progress::Progress;
 use crate::scenario::{self, Scenario};
 use crate::shutdown;
 use crate::table::TableWriter;
+
+mod figure;
+mod report;
+
+pub use figure::tracking_figure;
+pub use report::print_report;
 
 /// Columns of the `--track-out` CSV.
 pub const TRACK_COLUMNS: [&str; 12] = [
@@ -537,258 +545,9 @@ pub fn run_tracking(
     })
 }
 
-/// Prints the tracking report: cross-track deviation, final errors, the controller's
-/// metrics and the clearance of the actual path (a collision is a warning, not an error).
-pub fn print_report(run: &TrackRun, world: &World) {
-    let goal = world.problem.goal;
-    let (fx, fy) = run.final_xy_m;
-    let pos_err = ((fx - goal.x_m).powi(2) + (fy - goal.y_m).powi(2)).sqrt();
-    let head_err = wrap_angle(run.final_heading_rad - goal.heading_rad);
-    println!(
-        "tracking:      {} on {}, controller {}",
-        run.tracking.mode.name(),
-        run.scenario,
-        run.controller
-    );
-    if run.tracking.mode == TrackMode::Los {
-        println!(
-            "               line-of-sight look-ahead {:.3} m, along-track gain {} 1/s",
-            run.tracking.lookahead_m, run.tracking.along_track_gain_per_s
-        );
-    }
-    println!(
-        "               {:.1} s simulated in {:.1} s{}",
-        run.t_end_s,
-        run.wall.as_secs_f64(),
-        if run.interrupted {
-            " (stopped by Ctrl-C: the results below cover the part computed)"
-        } else {
-            ""
-        }
-    );
-    println!(
-        "cross-track:   max {:.2} mm at t = {:.1} s, RMS {:.2} mm (distance of the head's centre of mass from the planned path)",
-        run.max_cross_track_m * 1e3,
-        run.max_cross_track_t_s,
-        run.rms_cross_track_m * 1e3
-    );
-    println!(
-        "final pose:    ({:.4}, {:.4}) m, {:.2} deg (mean over the last stroke); to the goal {:.4} m, {:+.2} deg",
-        fx,
-        fy,
-        run.final_heading_rad.to_degrees(),
-        pos_err,
-        head_err.to_degrees()
-    );
-    let m = ipmc_control::metrics::compute(&run.record);
-    println!(
-        "controller:    {} steps; the references vary continuously, so per-step rise and settling times do not apply",
-        run.record.samples.len()
-    );
-    for (ch, scale, unit) in [
-        (&m.speed, 1e3, "mm/s"),
-        (&m.heading, 180.0 / std::f64::consts::PI, "deg"),
-    ] {
-        println!(
-            "  {:<7} rms error {:.4} {unit}, effort rms {:.3} V, variation {:.2} V, saturated {:.2} s",
-            ch.channel,
-            ch.rms_error * scale,
-            ch.effort_rms_v,
-            ch.effort_variation_v,
-            ch.saturation_time_s
-        );
-    }
-    if let Some((t0, t1)) = first_stall(&run.record, STALL_MIN_S) {
-        println!(
-            "stall:         from t = {t0:.1} s to {t1:.1} s the bias sat at its limit with no amplitude left (|A| + |B| <= peak, bias first): the fin stopped beating and the vehicle coasted"
-        );
-    }
-    let c = &run.clearance;
-    if c.min_body_m.is_finite() {
-        println!(
-            "clearance:     actual path: body {:.4} m from {} at t = {:.1} s (centre line {:.4} m), walls {:.4} m ({} poses checked with parry2d against the original obstacles)",
-            c.min_body_m,
-            c.nearest.as_ref().map_or("-".to_string(), |n| n.describe()),
-            c.min_body_t_s,
-            c.min_line_m,
-            c.min_wall_m,
-            c.poses
-        );
-    } else {
-        println!(
-            "clearance:     actual path: no obstacles; walls {:.4} m",
-            c.min_wall_m
-        );
-    }
-    if let Some((t, what)) = &c.first_collision {
-        eprintln!(
-            "warning: the actual path collides: the vehicle body touches {} at t = {t:.1} s ({} of {} poses in contact); {}",
-            what.describe(),
-            c.colliding_poses,
-            c.poses,
-            match run.tracking.mode {
-                TrackMode::Seed => "try --track-mode los or a larger vehicle.safety_margin_m",
-                TrackMode::Los => "a larger vehicle.safety_margin_m keeps the plan farther from it",
-            }
-        );
-        println!(
-            "collision:     yes, first at t = {t:.1} s with {}",
-            what.describe()
-        );
-    } else {
-        println!(
-            "collision:     none: the actual path stays clear of the original obstacles and walls"
-        );
-    }
-}
-
-/// Shortest stall worth reporting, s.
-const STALL_MIN_S: f64 = 2.0;
-
-/// The first interval of at least `min_s` during which the bias was clipped and the
-/// amplitude zero: the ch 5 limits give the bias priority, so a large heading error can
-/// take all the voltage and stop the strokes, which also stops the turning that would
-/// reduce the error. Returns its start and end times.
-fn first_stall(record: &ClosedLoopRecord, min_s: f64) -> Option<(f64, f64)> {
-    let mut start: Option<f64> = None;
-    let mut last_t = f64::NAN;
-    for s in &record.samples {
-        let stalled = s.command.saturated.bias && s.command.amplitude_v.abs() < 1e-9;
-        match (stalled, start) {
-            (true, None) => start = Some(s.t_s),
-            (false, Some(t0)) => {
-                if last_t - t0 >= min_s {
-                    return Some((t0, last_t));
-                }
-                start = None;
-            }
-            _ => {}
-        }
-        last_t = s.t_s;
-    }
-    start
-        .filter(|t0| last_t - t0 >= min_s)
-        .map(|t0| (t0, last_t))
-}
-
-/// The fig 7.7 panels: speed, heading, voltage and cross-track against time.
-pub fn tracking_figure(run: &TrackRun) -> String {
-    use crate::svg::{Figure, Plot, Series};
-    let s = &run.record.samples;
-    // About 2000 points per series keep the file small and the lines readable.
-    let stride = (s.len() / 2000).max(1);
-    let pick = |f: &dyn Fn(&LoopSample) -> f64| -> Vec<(f64, f64)> {
-        s.iter().step_by(stride).map(|x| (x.t_s, f(x))).collect()
-    };
-    let deg = 180.0 / std::f64::consts::PI;
-    let mut heading = Plot::new("(b) Heading", "t (s)", "heading (deg)")
-        .with(Series::line(
-            "heading (controller's measurement)",
-            pick(&|x| x.measurement.heading_rad * deg),
-        ))
-        .with(Series::dashed(
-            "heading reference followed",
-            pick(&|x| x.reference.heading_ref_rad * deg),
-        ));
-    if run.tracking.mode == TrackMode::Los {
-        heading.push(Series::dashed(
-            "planned heading (ch 7.2)",
-            run.planned_heading
-                .iter()
-                .step_by(stride)
-                .map(|(t, h)| (*t, h * deg))
-                .collect(),
-        ));
-    }
-    let stride_rows = (run.rows.len() / 2000).max(1);
-    Figure::new(&format!(
-        "ipmc plan --track: {} ({}), fig 7.7",
-        run.controller,
-        match run.tracking.mode {
-            TrackMode::Seed => "seed mode",
-            TrackMode::Los => "line-of-sight mode",
-        }
-    ))
-    .with(
-        Plot::new("(a) Speed", "t (s)", "speed (mm/s)")
-            .with(Series::line(
-                "speed (stroke average)",
-                pick(&|x| x.measurement.speed_mps * 1e3),
-            ))
-            .with(Series::dashed(
-                "speed reference",
-                pick(&|x| x.reference.speed_ref_mps * 1e3),
-            )),
-    )
-    .with(heading)
-    .with(
-        Plot::new("(c) Voltage", "t (s)", "voltage (V)")
-            .with(Series::line(
-                "amplitude A",
-                pick(&|x| x.command.amplitude_v),
-            ))
-            .with(Series::line("bias B", pick(&|x| x.command.bias_v))),
-    )
-    .with(
-        Plot::new("Cross-track distance", "t (s)", "cross-track (mm)").with(Series::line(
-            "e (positive left of the path)",
-            run.rows
-                .iter()
-                .step_by(stride_rows)
-                .map(|r| (r.t_s, r.cross_track_m * 1e3))
-                .collect(),
-        )),
-    )
-    .to_svg()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ipmc_control::controller::Saturation;
-
-    fn step(t_s: f64, amplitude_v: f64, bias_clipped: bool) -> LoopSample {
-        LoopSample {
-            t_s,
-            reference: Reference::default(),
-            measurement: Measurement::default(),
-            command: Command {
-                amplitude_v,
-                bias_v: 5.0,
-                frequency_hz: 2.0,
-                saturated: Saturation {
-                    amplitude: false,
-                    bias: bias_clipped,
-                },
-                reference_clamped: false,
-            },
-            telemetry: Telemetry::default(),
-        }
-    }
-
-    #[test]
-    fn stalls_are_found_only_when_long_enough() {
-        // 1 s of stall at 10-11 s (too short), then one from 20 s to the end at 25 s.
-        let samples = (0..=250)
-            .map(|k| {
-                let t = f64::from(k) * 0.1;
-                let stalled = (100..=110).contains(&k) || k >= 200;
-                step(t, if stalled { 0.0 } else { 1.5 }, stalled)
-            })
-            .collect();
-        let rec = ClosedLoopRecord {
-            controller: "pi".into(),
-            samples,
-        };
-        let (t0, t1) = first_stall(&rec, 2.0).unwrap();
-        assert!(
-            (t0 - 20.0).abs() < 1e-9 && (t1 - 25.0).abs() < 1e-9,
-            "{t0} {t1}"
-        );
-        assert!(first_stall(&rec, 6.0).is_none());
-        let (t0, _) = first_stall(&rec, 0.5).unwrap();
-        assert!((t0 - 10.0).abs() < 1e-9, "{t0}");
-    }
 
     #[test]
     fn planned_position_interpolates_and_holds_at_the_ends() {
