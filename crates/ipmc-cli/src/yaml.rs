@@ -328,6 +328,22 @@ fn diagnose(
         if let Some((unknown, valid)) = quoted.split_first() {
             caret_len = Some(unknown.chars().count());
             hint = Some(unknown_name_hint(what, unknown, valid));
+            // Inside an internally tagged section (`controller: {kind: ...}`) serde reads
+            // the mapping as a whole and reports the section's start without the unknown
+            // key in the path; point at the key itself.
+            let parent = field_path.clone().unwrap_or_default();
+            let names_key = parent.rsplit('.').next() == Some(unknown.as_str());
+            if what == "field" && !names_key {
+                if let Some((l, c)) = key_below(text, &parent, unknown) {
+                    line = Some(l);
+                    column = Some(c);
+                    field_path = Some(if parent.is_empty() {
+                        unknown.clone()
+                    } else {
+                        format!("{parent}.{unknown}")
+                    });
+                }
+            }
         }
     } else if let Some(rest) = problem.strip_prefix("missing field ") {
         let missing = rest.trim_matches('`');
@@ -665,6 +681,19 @@ fn key_occurrences(text: &str, parent_path: &str, key: &str) -> Vec<(usize, usiz
         .collect()
 }
 
+/// The first `key:` anywhere inside the value of `parent_path` (empty: the whole file),
+/// as 1-based (line, column).
+fn key_below(text: &str, parent_path: &str, key: &str) -> Option<(usize, usize)> {
+    let w = walk(text, parent_path);
+    if !w.complete {
+        return None;
+    }
+    w.block.iter().find_map(|l| {
+        let item = strip_dash(l).unwrap_or_else(|| l.clone());
+        (line_key(item.content) == Some(key)).then_some((item.number, item.indent + 1))
+    })
+}
+
 fn walk<'a>(text: &'a str, field_path: &str) -> Walk<'a> {
     let mut block: Vec<SrcLine<'a>> = significant_lines(text);
     let mut found: Option<(usize, usize)> = None;
@@ -800,6 +829,28 @@ obstacles:
         assert_eq!(s.obstacles.len(), 2);
         assert_eq!(s.obstacles[1].radius_m, 0.2);
         assert_eq!(s.mode, Mode::Vehicle);
+    }
+
+    #[test]
+    fn unknown_field_inside_a_tagged_section_points_at_the_key() {
+        #[derive(Debug, serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(dead_code)]
+        struct Doc {
+            controller: Tagged,
+        }
+        #[derive(Debug, serde::Deserialize)]
+        #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+        #[allow(dead_code)]
+        enum Tagged {
+            Pi { speed_gain_v_per_mps: f64 },
+        }
+        let text = "controller:\n  kind: pi\n  speed_gain: 3\n";
+        let err = parse_yaml::<Doc>(text, "c.yaml").unwrap_err();
+        let d = err.diagnostic().expect("diagnostic");
+        assert_eq!((d.line, d.column), (Some(3), Some(3)), "{err}");
+        assert_eq!(d.field_path.as_deref(), Some("controller.speed_gain"));
+        assert!(err.to_string().contains("speed_gain_v_per_mps"), "{err}");
     }
 
     #[test]
