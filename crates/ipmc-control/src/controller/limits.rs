@@ -4,6 +4,12 @@
 //! The bias has priority over the amplitude under a peak-voltage limit `|B| + |A| <= V_max`:
 //! the heading loop keeps its authority and the speed loop takes what is left, which is the
 //! order in which the seed's fig 5.7 saturates the total voltage.
+//!
+//! [`LimitsConfig::apply_with_reserve`] is the allocation of the ch 5/7 laws: the bias keeps
+//! its priority, but never takes the last `reserve` volts of the peak from an amplitude that
+//! asks for them. The fin turns the vehicle only while it beats (the yaw a volt of bias buys
+//! grows with the amplitude), so a bias that took the whole peak would leave a vehicle that
+//! neither swims nor turns (docs/control.md, "Voltage allocation").
 
 use crate::controller::types::Saturation;
 use crate::error::{require_finite, require_non_negative, require_positive, ControlError};
@@ -160,6 +166,35 @@ impl LimitsConfig {
         (a, b, sat)
     }
 
+    /// Clips a command with the bias first, as [`apply`](Self::apply), except that the bias
+    /// leaves at least `min(reserve_v, requested amplitude)` of the peak to the amplitude.
+    ///
+    /// The reserve is taken only from what the amplitude asks for (clipped to its own
+    /// limits), so a stop command (`A = 0`) still gets the whole peak for the bias. With
+    /// `reserve_v = 0` this is exactly [`apply`](Self::apply). `Saturation::bias` is set when
+    /// the bias was clipped, by its own limit or by the reserve: the heading integrator's
+    /// anti-windup must see the bias actually allocated, not the one the law asked for.
+    pub fn apply_with_reserve(
+        &self,
+        amplitude_v: f64,
+        bias_v: f64,
+        reserve_v: f64,
+    ) -> (f64, f64, Saturation) {
+        let Some(peak) = self.peak_max_v else {
+            return self.apply(amplitude_v, bias_v);
+        };
+        let wanted = amplitude_v
+            .max(self.amplitude_min_v)
+            .min(self.amplitude_max_v)
+            .min(peak);
+        let kept = reserve_v.max(0.0).min(wanted.max(0.0));
+        let narrowed = LimitsConfig {
+            bias_max_abs_v: self.bias_max_abs_v.min(peak - kept),
+            ..*self
+        };
+        narrowed.apply(amplitude_v, bias_v)
+    }
+
     /// Clips a command with the given priority under the peak limit.
     pub fn apply_with(
         &self,
@@ -215,6 +250,35 @@ mod tests {
         .to_string()
         .contains("controller.limits.amplitude_max_v"));
         assert!(LimitsConfig::unlimited().validate("x").is_ok());
+    }
+
+    #[test]
+    fn the_reserve_keeps_the_fin_beating_under_a_saturated_bias() {
+        let l = LimitsConfig::default();
+        // The last corner of Table 7.1: the heading law asks for more than the peak while the
+        // speed law asks for its cruise amplitude. Bias priority alone leaves A = 0.
+        assert_eq!(l.apply(2.3, 6.0).0, 0.0);
+        let (a, b, s) = l.apply_with_reserve(2.3, 6.0, 1.5);
+        assert_eq!((a, b), (1.5, 3.5));
+        assert!(s.amplitude && s.bias);
+        // Reserve larger than the request: the amplitude keeps what it asked for.
+        let (a, b, s) = l.apply_with_reserve(1.0, -6.0, 1.5);
+        assert_eq!((a, b), (1.0, -4.0));
+        assert!(!s.amplitude && s.bias);
+        // A stop command leaves the whole peak to the bias.
+        let (a, b, _) = l.apply_with_reserve(0.0, 6.0, 1.5);
+        assert_eq!((a, b), (0.0, 5.0));
+        // Inside the limits nothing changes; a zero reserve is the plain bias priority.
+        assert_eq!(
+            l.apply_with_reserve(2.0, 1.0, 1.5),
+            (2.0, 1.0, Saturation::default())
+        );
+        for (a, b) in [(4.0, 2.0), (1.0, -7.0), (3.0, 4.5)] {
+            assert_eq!(l.apply_with_reserve(a, b, 0.0), l.apply(a, b));
+        }
+        // Without a peak limit the channels are independent and the reserve has no role.
+        let d = LimitsConfig::decoupling_default();
+        assert_eq!(d.apply_with_reserve(3.0, 0.7, 1.5), d.apply(3.0, 0.7));
     }
 
     #[test]

@@ -52,6 +52,19 @@ fn ki_phi() -> f64 {
     10.0
 }
 
+/// The PI law's amplitude reserve under the peak limit, V: about `A_ss` at the slowest speed
+/// eq 5.3 covers (0.988 V at 1.86 mm/s), so a saturated bias never slows the fin below the
+/// slowest swimming the seed's feed-forward describes (docs/control.md, "Voltage allocation").
+pub const PI_AMPLITUDE_RESERVE_V: f64 = 1.0;
+
+fn pi_reserve() -> f64 {
+    PI_AMPLITUDE_RESERVE_V
+}
+
+fn tracking_time() -> Option<f64> {
+    Some(1.0)
+}
+
 /// `kind: proportional`: eq 5.2 and 5.4 with the gains of ch 5.2.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -71,6 +84,11 @@ pub struct ProportionalConfig {
     /// Voltage limits. Default: amplitude 0..5 V, peak `|A| + |B|` 5 V (ch 5).
     #[serde(default)]
     pub limits: LimitsConfig,
+    /// Amplitude the bias may not take from the speed law under the peak limit, V (up to
+    /// what the speed law asks for). Default 0: the bias-first saturation of fig 5.7 as
+    /// printed; the `pi` law of ch 7 keeps 1 V (docs/control.md, "Voltage allocation").
+    #[serde(default)]
+    pub amplitude_reserve_v: f64,
     /// Frequency of the fin voltage, Hz. Default 2.
     #[serde(default = "two_hz")]
     pub frequency_hz: f64,
@@ -84,13 +102,16 @@ impl Default for ProportionalConfig {
             steady_amplitude: SteadyAmplitudeConfig::default(),
             heading_response: HeadingResponse::default(),
             limits: LimitsConfig::default(),
+            amplitude_reserve_v: 0.0,
             frequency_hz: two_hz(),
         }
     }
 }
 
 /// `kind: pi`: the PI variant used for path following in ch 7 (same proportional gains and
-/// feed-forward as ch 5, plus integral action with conditional-integration anti-windup).
+/// feed-forward as ch 5, plus integral action with anti-windup against the allocated
+/// voltages, and an amplitude reserve under the peak limit so the fin keeps beating while
+/// the bias is saturated).
 ///
 /// The seed does not print its integral gains. The defaults were chosen on the printed plant
 /// (eq 8.2-8.4): they bring the speed error under 0.05 % and the heading error under 0.01 %
@@ -120,6 +141,20 @@ pub struct PiConfig {
     /// Voltage limits. Default: amplitude 0..5 V, peak 5 V.
     #[serde(default)]
     pub limits: LimitsConfig,
+    /// Amplitude the bias may not take from the speed law under the peak limit, V (up to
+    /// what the speed law asks for). Default 1, about `A_ss` at the slowest speed of eq 5.3
+    /// (0.988 V at 1.86 mm/s): with the 5 V peak the bias saturates at 4 V while the vehicle
+    /// swims, and the fin keeps beating, which it must to turn the vehicle (docs/control.md,
+    /// "Voltage allocation"). 0 gives the bias-first order of fig 5.7.
+    #[serde(default = "pi_reserve")]
+    pub amplitude_reserve_v: f64,
+    /// Tracking time constant `T_t` of the heading integrator's back-calculation, s: while
+    /// the bias is clipped, the part of the request the integrator put above the allocated
+    /// bias bleeds out at the rate `(requested - allocated) / T_t` (never past a zero
+    /// integral). Default 1 s, shorter than the integral time `K_phi / K_iphi` = 5 s; `null`
+    /// leaves conditional integration alone, the anti-windup before this option existed.
+    #[serde(default = "tracking_time")]
+    pub anti_windup_time_s: Option<f64>,
     /// Frequency of the fin voltage, Hz. Default 2.
     #[serde(default = "two_hz")]
     pub frequency_hz: f64,
@@ -135,6 +170,8 @@ impl Default for PiConfig {
             steady_amplitude: SteadyAmplitudeConfig::default(),
             heading_response: HeadingResponse::default(),
             limits: LimitsConfig::default(),
+            amplitude_reserve_v: pi_reserve(),
+            anti_windup_time_s: tracking_time(),
             frequency_hz: two_hz(),
         }
     }
@@ -157,6 +194,10 @@ pub struct SpeedYawGains {
     pub heading_sign: f64,
     /// Limits.
     pub limits: LimitsConfig,
+    /// Amplitude reserve under the peak limit, V.
+    pub amplitude_reserve_v: f64,
+    /// Back-calculation tracking time `T_t`, s, or none (conditional integration only).
+    pub anti_windup_time_s: Option<f64>,
     /// Fin frequency, Hz.
     pub frequency_hz: f64,
 }
@@ -174,6 +215,25 @@ impl SpeedYawGains {
             &format!("{field}.heading_integral_gain_v_per_rad_s"),
             self.ki_heading,
         )?;
+        require_non_negative(
+            &format!("{field}.amplitude_reserve_v"),
+            self.amplitude_reserve_v,
+        )?;
+        if let Some(p) = self.limits.peak_max_v {
+            if self.amplitude_reserve_v >= p {
+                return Err(ControlError::invalid(
+                    format!("{field}.amplitude_reserve_v"),
+                    self.amplitude_reserve_v,
+                    format!(
+                        "must be below limits.peak_max_v = {p} V, or the heading law has no bias left"
+                    ),
+                ));
+            }
+        }
+        if let Some(t) = self.anti_windup_time_s {
+            require_positive(&format!("{field}.anti_windup_time_s"), t)?;
+            require_finite(&format!("{field}.anti_windup_time_s"), t)?;
+        }
         require_positive(&format!("{field}.frequency_hz"), self.frequency_hz)?;
         require_finite(&format!("{field}.frequency_hz"), self.frequency_hz)?;
         self.steady.validate(&format!("{field}.steady_amplitude"))?;
@@ -191,6 +251,8 @@ impl From<&ProportionalConfig> for SpeedYawGains {
             steady: c.steady_amplitude.clone(),
             heading_sign: c.heading_response.sign(),
             limits: c.limits,
+            amplitude_reserve_v: c.amplitude_reserve_v,
+            anti_windup_time_s: None,
             frequency_hz: c.frequency_hz,
         }
     }
@@ -206,6 +268,8 @@ impl From<&PiConfig> for SpeedYawGains {
             steady: c.steady_amplitude.clone(),
             heading_sign: c.heading_response.sign(),
             limits: c.limits,
+            amplitude_reserve_v: c.amplitude_reserve_v,
+            anti_windup_time_s: c.anti_windup_time_s,
             frequency_hz: c.frequency_hz,
         }
     }

@@ -4,10 +4,17 @@
 //! - yaw (eq 5.4): `B = -K_phi e_phi [+ ...]`, written here as
 //!   `B = sign (K_phi e_phi + K_iphi int e_phi dt)` with `e_phi = wrap(phi_ref - phi)`
 //!   (see [`HeadingResponse`](super::HeadingResponse) for the sign);
-//! - together (eq 5.5): `V = B + A sin(2 pi f t)`, saturated (5 V peak by default).
+//! - together (eq 5.5): `V = B + A sin(2 pi f t)`, saturated (5 V peak by default), the
+//!   bias first but leaving the amplitude its reserve
+//!   ([`LimitsConfig::apply_with_reserve`](crate::controller::LimitsConfig::apply_with_reserve)).
 //!
-//! Anti-windup is conditional integration: an integrator holds while its channel is clipped
-//! and its error would drive it further into the limit.
+//! Anti-windup works on the voltages actually allocated, not on the ones the laws asked
+//! for: an integrator holds while its channel is clipped and its error would drive it further
+//! into the limit (conditional integration), and with `anti_windup_time_s` it is also pulled
+//! back toward the value at which the law's output equals the allocated voltage
+//! (back-calculation on the heading integral, `dI/dt = K_i e + (B_alloc - B_req) / T_t`, only
+//! down to zero). Under the reserve the bias
+//! is clipped below the 5 V peak, so the heading integrator stops winding up there too.
 
 use super::config::SpeedYawGains;
 use crate::controller::{
@@ -67,7 +74,9 @@ impl Controller for SpeedYawController {
         self.last_feedforward_v = a_ss;
         let a_raw = g.kp_speed * e_v + a_ss + self.integral_speed_v;
         let b_raw = g.heading_sign * (g.kp_heading * e_phi + self.integral_heading_v);
-        let (a, b, sat) = g.limits.apply(a_raw, b_raw);
+        let (a, b, sat) = g
+            .limits
+            .apply_with_reserve(a_raw, b_raw, g.amplitude_reserve_v);
         // Conditional integration: integrate unless clipped in the direction the error pushes.
         if g.ki_speed > 0.0 {
             let pushes_out = (a_raw > a && e_v > 0.0) || (a_raw < a && e_v < 0.0);
@@ -80,6 +89,19 @@ impl Controller for SpeedYawController {
             let pushes_out = (b_raw > b && push > 0.0) || (b_raw < b && push < 0.0);
             if !pushes_out {
                 self.integral_heading_v += g.ki_heading * e_phi * dt_s;
+            }
+            if let Some(t) = g.anti_windup_time_s {
+                // Back-calculation in the law's own frame (before `heading_sign`): the excess
+                // of the requested over the allocated bias bleeds out of the integrator at
+                // the rate excess / T_t, but only the part the integrator put there. The
+                // proportional term alone over the limit is not windup, and driving the
+                // integral past zero would turn the vehicle the other way once the error falls.
+                let excess = g.heading_sign * (b_raw - b);
+                let i = self.integral_heading_v;
+                if excess != 0.0 && i * excess > 0.0 {
+                    let step = excess * (dt_s / t).min(1.0);
+                    self.integral_heading_v = if step.abs() >= i.abs() { 0.0 } else { i - step };
+                }
             }
         }
         Ok(Command {
@@ -151,6 +173,96 @@ mod tests {
         assert_eq!(cmd.frequency_hz, 2.0);
         let ff = c.telemetry().feedforward_amplitude_v.unwrap_or(f64::NAN);
         assert!((ff - 2.342975).abs() < 1e-9);
+    }
+
+    #[test]
+    fn heading_integrator_unwinds_against_the_allocated_bias() {
+        let cfg = PiConfig::default();
+        let r = Reference {
+            speed_ref_mps: 4.8e-3,
+            heading_ref_rad: 0.05,
+        };
+        let m = Measurement {
+            t_s: 0.0,
+            speed_mps: 4.8e-3,
+            heading_rad: 0.0,
+        };
+        let run = |gains: SpeedYawGains| {
+            let mut c = SpeedYawController::new(gains, "pi", "controller").unwrap();
+            // A heading integral wound up to 4 V by a long turn (the last corner of Table
+            // 7.1), and a heading error of 0.05 rad: K_phi e + I = 6.5 V asks for more than
+            // the peak, while the speed law asks for its cruise amplitude A_ss = 2.27 V.
+            c.integral_heading_v = 4.0;
+            for _ in 0..200 {
+                let cmd = c.step(&r, &m, 0.05).unwrap();
+                // The fin keeps its 1 V reserve, the bias gets the remaining 4 V.
+                assert!((cmd.bias_v - 4.0).abs() < 1e-12, "{}", cmd.bias_v);
+                assert!((cmd.amplitude_v - 1.0).abs() < 1e-12, "{}", cmd.amplitude_v);
+                assert!(cmd.saturated.bias && cmd.saturated.amplitude);
+            }
+            c
+        };
+        // Back-calculation (T_t = 1 s, 10 s of saturation): the integral settles where the
+        // law's output equals the allocated bias, 4 - 2.5 = 1.5 V (within 2.5 V * 0.95^200).
+        let mut c = run((&cfg).into());
+        assert!(
+            (c.integral_heading_v - 1.5).abs() < 2.5 * 0.95f64.powi(200) + 1e-12,
+            "{}",
+            c.integral_heading_v
+        );
+        // So the law leaves the limit as soon as the error falls: at 0.04 rad, 2 V + 1.5 V.
+        let smaller = Reference {
+            heading_ref_rad: 0.04,
+            ..r
+        };
+        let cmd = c.step(&smaller, &m, 0.05).unwrap();
+        assert!(
+            !cmd.saturated.bias && (cmd.bias_v - 3.5).abs() < 1e-3,
+            "{cmd:?}"
+        );
+        // Conditional integration alone only freezes the wound-up 4 V: still at the limit.
+        let mut gains: SpeedYawGains = (&cfg).into();
+        gains.anti_windup_time_s = None;
+        let mut c = run(gains);
+        assert_eq!(c.integral_heading_v, 4.0);
+        assert!(c.step(&smaller, &m, 0.05).unwrap().saturated.bias);
+        // A proportional term alone over the limit leaves a zero integral at zero: nothing
+        // was wound up, and a reversed integral would turn the vehicle back after the turn.
+        let mut c = SpeedYawController::new((&cfg).into(), "pi", "controller").unwrap();
+        for _ in 0..20 {
+            let cmd = c
+                .step(
+                    &Reference {
+                        heading_ref_rad: 0.2,
+                        ..r
+                    },
+                    &m,
+                    0.05,
+                )
+                .unwrap();
+            assert!(cmd.saturated.bias);
+        }
+        assert_eq!(c.integral_heading_v, 0.0);
+    }
+
+    #[test]
+    fn reserve_and_tracking_time_are_validated() {
+        let bad = PiConfig {
+            amplitude_reserve_v: 5.0,
+            ..PiConfig::default()
+        };
+        let err = SpeedYawController::new((&bad).into(), "pi", "controller")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("controller.amplitude_reserve_v"), "{err}");
+        let bad = PiConfig {
+            anti_windup_time_s: Some(0.0),
+            ..PiConfig::default()
+        };
+        let err = SpeedYawController::new((&bad).into(), "pi", "controller")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("controller.anti_windup_time_s"), "{err}");
     }
 
     #[test]
