@@ -386,13 +386,13 @@ fn track_with_a_bad_scenario_gives_a_located_error() {
     );
 }
 
-/// The Table 7.1 map followed for the full 300 s, in both modes (about 6 s each in the
+/// The Table 7.1 map followed for the full 300 s, in both modes (about 5 s each in the
 /// optimized test profile): `cargo test -p ipmc-cli --test tests track_table_7_1 -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn track_table_7_1_both_modes() {
     let dir = temp_dir("plan-track-table-7-1");
-    let (mut max, mut rms): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    let mut stats: Vec<[f64; 5]> = Vec::new();
     for mode in ["seed", "los"] {
         let csv = dir.join(format!("track-{mode}.csv"));
         let out = run(
@@ -414,38 +414,73 @@ fn track_table_7_1_both_modes() {
         );
         let stdout = String::from_utf8_lossy(&out.stdout);
         println!("{stdout}");
-        // The last corner's lock-up (docs/planning.md) is diagnosed in both modes.
-        assert_contains(&stdout, "stall:         from t = 2");
+        // The amplitude reserve of the ch 7 PI law keeps the fin beating at the last corner:
+        // no stretch with the bias at its limit and no amplitude left (it used to start at
+        // t = 269-272 s and last to the end, docs/planning.md).
+        assert!(!stdout.contains("stall:"), "{stdout}");
         let rows = read_track_csv(&csv);
         assert_eq!(rows.len(), 3001);
-        max.push(max_abs_cross_track(&rows));
-        rms.push(rms_cross_track(&rows));
+        let early: Vec<Vec<f64>> = rows.iter().filter(|r| r[0] < 260.0).cloned().collect();
+        // The amplitude never drops below the reserve while the speed law asks for more.
+        let min_a = rows
+            .iter()
+            .filter(|r| r[0] > 5.0)
+            .map(|r| r[9])
+            .fold(f64::INFINITY, f64::min);
+        let last = rows.last().unwrap();
+        let to_goal = ((last[1] - 1.40).powi(2) + (last[2] - 0.26).powi(2)).sqrt();
+        stats.push([
+            max_abs_cross_track(&rows),
+            rms_cross_track(&rows),
+            max_abs_cross_track(&early),
+            rms_cross_track(&early),
+            to_goal,
+        ]);
+        println!("{mode}: smallest amplitude after 5 s {min_a:.3} V, last row {to_goal:.4} m from the goal");
+        assert!(min_a > 0.9, "{mode}: amplitude {min_a} V");
     }
+    let [seed, los] = [stats[0], stats[1]];
     println!(
-        "cross-track: seed max {:.2} mm, RMS {:.2} mm; los max {:.2} mm, RMS {:.2} mm",
-        max[0] * 1e3,
-        rms[0] * 1e3,
-        max[1] * 1e3,
-        rms[1] * 1e3
+        "cross-track: seed max {:.2} mm, RMS {:.2} mm (t < 260 s: {:.2}, {:.2}); los max {:.2} mm, RMS {:.2} mm (t < 260 s: {:.2}, {:.2})",
+        seed[0] * 1e3,
+        seed[1] * 1e3,
+        seed[2] * 1e3,
+        seed[3] * 1e3,
+        los[0] * 1e3,
+        los[1] * 1e3,
+        los[2] * 1e3,
+        los[3] * 1e3
+    );
+    // Up to the last corner line of sight holds the path (measured 2.6 mm, 0.7 mm RMS; the
+    // seed's scheme 7.7 mm, 4.6 mm RMS).
+    assert!(
+        los[2] < 0.004,
+        "los max cross-track before 260 s {} m",
+        los[2]
     );
     assert!(
-        max[1] < LOS_TABLE_7_1_BOUND_M,
+        los[3] < 0.5 * seed[3],
+        "los RMS before 260 s {} m, seed {} m",
+        los[3],
+        seed[3]
+    );
+    // The last corner asks for more turn than the vehicle makes (docs/planning.md): both
+    // modes leave the path there, line of sight by up to 27 mm as measured.
+    assert!(
+        los[0] < LOS_TABLE_7_1_BOUND_M,
         "los max cross-track {} m",
-        max[1]
+        los[0]
     );
-    // Both modes lose the path at the last corner (the bias saturates and the fin stops
-    // beating, docs/planning.md), so the correction shows in the RMS, not in the maximum.
-    assert!(
-        rms[1] < 0.8 * rms[0],
-        "los RMS {} m, seed RMS {} m",
-        rms[1],
-        rms[0]
-    );
+    // Neither mode reaches the goal (measured: the last row 8-9 cm from it); the bound
+    // catches a return of the stall, which left the vehicle 9-10 cm short.
+    for (mode, s) in [("seed", seed), ("los", los)] {
+        assert!(s[4] < 0.095, "{mode}: last row {} m from the goal", s[4]);
+    }
 }
 
 /// Bound on the largest cross-track distance with line-of-sight correction on the Table
-/// 7.1 map: measured 20.1 mm, at the last corner.
-const LOS_TABLE_7_1_BOUND_M: f64 = 0.025;
+/// 7.1 map: measured 27.0 mm, at the end of the last corner.
+const LOS_TABLE_7_1_BOUND_M: f64 = 0.030;
 
 #[test]
 fn track_ctrl_c_writes_what_was_computed_and_exits_130() {

@@ -9,12 +9,12 @@
 //!   ([`LimitsConfig::apply_with_reserve`](crate::controller::LimitsConfig::apply_with_reserve)).
 //!
 //! Anti-windup works on the voltages actually allocated, not on the ones the laws asked
-//! for: an integrator holds while its channel is clipped and its error would drive it further
-//! into the limit (conditional integration), and with `anti_windup_time_s` it is also pulled
-//! back toward the value at which the law's output equals the allocated voltage
-//! (back-calculation on the heading integral, `dI/dt = K_i e + (B_alloc - B_req) / T_t`, only
-//! down to zero). Under the reserve the bias
-//! is clipped below the 5 V peak, so the heading integrator stops winding up there too.
+//! for: an integrator holds while its channel is clipped and its error would drive it
+//! further into the limit (conditional integration), and with `anti_windup_time_s` the
+//! heading integral is also pulled back toward the value at which the law's output equals
+//! the allocated bias (back-calculation, `dI/dt = K_iphi e + (B_alloc - B_req) / T_t`, only
+//! down to zero). Under the reserve the bias is clipped below the 5 V peak, so the heading
+//! integrator stops winding up there too.
 
 use super::config::SpeedYawGains;
 use crate::controller::{
@@ -98,7 +98,7 @@ impl Controller for SpeedYawController {
                 // integral past zero would turn the vehicle the other way once the error falls.
                 let excess = g.heading_sign * (b_raw - b);
                 let i = self.integral_heading_v;
-                if excess != 0.0 && i * excess > 0.0 {
+                if i * excess > 0.0 {
                     let step = excess * (dt_s / t).min(1.0);
                     self.integral_heading_v = if step.abs() >= i.abs() { 0.0 } else { i - step };
                 }

@@ -71,7 +71,7 @@ pub fn print_report(run: &TrackRun, world: &World) {
     }
     if let Some((t0, t1)) = first_stall(&run.record, STALL_MIN_S) {
         println!(
-            "stall:         from t = {t0:.1} s to {t1:.1} s the bias sat at its limit with no amplitude left (|A| + |B| <= peak, bias first): the fin stopped beating and the vehicle coasted"
+            "stall:         from t = {t0:.1} s to {t1:.1} s the bias sat at its limit with no amplitude left (|A| + |B| <= peak, bias first): the fin stopped beating and the vehicle coasted; a controller `amplitude_reserve_v` above 0 (the `pi` default is 1 V) keeps it beating"
         );
     }
     let c = &run.clearance;
