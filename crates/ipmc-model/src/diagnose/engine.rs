@@ -743,11 +743,15 @@ fn run(
             .flat_map(|s| s.kinds())
             .chain(confusable.iter().flat_map(|&i| scored[i].fitted.kinds()))
             .collect();
+        // Every remaining candidate is screened again on top of the selection, not only
+        // the best of the first screening: next to a large first effect a second one
+        // removes little of the scenario's gap and ranks low there (a weak yaw damping
+        // beside a large added mass), although it is what the remaining gap needs. The
+        // probes cost one loose run each; the validation's pairs showed the difference.
         let pool: Vec<EffectKind> = screened
             .iter()
             .map(|s| s.kind)
             .filter(|k| !taken.contains(k))
-            .take(options.refined.max(4) + 1)
             .collect();
         if pool.is_empty() {
             break;
@@ -800,7 +804,10 @@ fn run(
         )?;
         s2.retain(|s| s.active);
         s2.sort_by(|a, b| a.heldout_ssr.total_cmp(&b.heldout_ssr));
-        let tries: Vec<&Screened> = s2.iter().take(2).collect();
+        // Three joint fits, so that an effect the interpolated screening ranks just behind
+        // another (two drive-chain effects, two drags on surge) is compared on equal terms
+        // and named as confusable when it fits as well.
+        let tries: Vec<&Screened> = s2.iter().take(3).collect();
         let joint: Vec<Result<Fitted, DiagnoseError>> = tries
             .par_iter()
             .map(|s| {

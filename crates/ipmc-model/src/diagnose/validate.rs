@@ -18,8 +18,6 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use rayon::prelude::*;
-
 use super::engine::{diagnose_prepared, prepare};
 use super::observations::Observations;
 use super::split::Split;
@@ -442,61 +440,79 @@ pub fn run_cases(
         let o = proof_options(r, 0);
         prepared.push((r, o.clone(), prepare(&exp, horizon, &o, &NoProgress)?));
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(config.concurrent.max(1))
-        .build()
-        .map_err(|e| DiagnoseError::Threads {
-            threads: config.concurrent,
-            reason: e.to_string(),
-        })?;
-    pool.install(|| {
-        cases
-            .par_iter()
-            .map(|case| -> Result<CaseResult, DiagnoseError> {
-                let (data, _) = render_case(&exp, case, config.duration_s)?;
-                let r = rate_of(case);
-                let (_, opts, prep) =
-                    prepared.iter().find(|(x, _, _)| *x == r).ok_or_else(|| {
-                        DiagnoseError::Option {
-                            field: "update_rate_hz".into(),
-                            value: r,
-                            reason: "internal: no preparation for this rate".into(),
-                        }
-                    })?;
-                let opts = DiagnoseOptions {
-                    threads: 1,
-                    ..opts.clone()
-                };
-                let started = Instant::now();
-                let d = diagnose_prepared(&exp, prep, &data, &opts, &NoProgress)?;
-                let wall_s = started.elapsed().as_secs_f64();
-                let true_shrink_pct = match &case.truth {
-                    Truth::Effects(e) => {
-                        let traj =
-                            exp.simulate(e, &opts.check_solver, horizon, opts.trajectory_rate_hz)?;
-                        let gap = heldout_gap(&exp, &data, &opts, &d, &traj);
-                        100.0 * (1.0 - gap / d.report.verdict.gap_before)
-                    }
-                    _ => f64::NAN,
-                };
-                let v = &d.report.verdict;
-                let result = CaseResult {
-                    case: case.clone(),
-                    verdict: v.effect.clone(),
-                    effects: v.effects.clone(),
-                    confusable_with: v.confusable_with.clone(),
-                    shrink_pct: v.shrink_pct,
-                    true_shrink_pct,
-                    gap_before: v.gap_before,
-                    offset_found_s: d.report.alignment.offset_after_s,
-                    wall_s,
-                    simulations: d.report.runtime.simulations - prep.simulations(),
-                };
-                done(&result);
-                Ok(result)
+    // Plain worker threads, each taking the next record: a diagnosis runs its stages on a
+    // one-thread pool of its own, and a rayon worker waiting for another pool would run
+    // other records inside that wait, which would mix their wall times.
+    let one = |case: &Case| -> Result<CaseResult, DiagnoseError> {
+        let (data, _) = render_case(&exp, case, config.duration_s)?;
+        let r = rate_of(case);
+        let (_, opts, prep) =
+            prepared
+                .iter()
+                .find(|(x, _, _)| *x == r)
+                .ok_or_else(|| DiagnoseError::Option {
+                    field: "update_rate_hz".into(),
+                    value: r,
+                    reason: "internal: no preparation for this rate".into(),
+                })?;
+        let opts = DiagnoseOptions {
+            threads: 1,
+            ..opts.clone()
+        };
+        let started = Instant::now();
+        let d = diagnose_prepared(&exp, prep, &data, &opts, &NoProgress)?;
+        let wall_s = started.elapsed().as_secs_f64();
+        let true_shrink_pct = match &case.truth {
+            Truth::Effects(e) => {
+                let traj = exp.simulate(e, &opts.check_solver, horizon, opts.trajectory_rate_hz)?;
+                let gap = heldout_gap(&exp, &data, &opts, &d, &traj);
+                100.0 * (1.0 - gap / d.report.verdict.gap_before)
+            }
+            _ => f64::NAN,
+        };
+        let v = &d.report.verdict;
+        let result = CaseResult {
+            case: case.clone(),
+            verdict: v.effect.clone(),
+            effects: v.effects.clone(),
+            confusable_with: v.confusable_with.clone(),
+            shrink_pct: v.shrink_pct,
+            true_shrink_pct,
+            gap_before: v.gap_before,
+            offset_found_s: d.report.alignment.offset_after_s,
+            wall_s,
+            simulations: d.report.runtime.simulations - prep.simulations(),
+        };
+        done(&result);
+        Ok(result)
+    };
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<CaseResult, DiagnoseError>>>> =
+        cases.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..config.concurrent.max(1) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(case) = cases.get(i) else { break };
+                let r = one(case);
+                if let Ok(mut slot) = slots[i].lock() {
+                    *slot = Some(r);
+                }
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .zip(&cases)
+        .map(|(slot, case)| {
+            slot.into_inner().ok().flatten().unwrap_or_else(|| {
+                Err(DiagnoseError::Threads {
+                    threads: config.concurrent,
+                    reason: format!("the worker diagnosing `{}` stopped", case.label),
+                })
             })
-            .collect()
-    })
+        })
+        .collect()
 }
 
 /// The seed's own reported results as records, against ipmc's model.

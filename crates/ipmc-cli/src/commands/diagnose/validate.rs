@@ -4,6 +4,7 @@
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::io::IsTerminal;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -34,6 +35,27 @@ fn load_average() -> String {
         .unwrap_or_else(|| "unknown".into())
 }
 
+/// CPU time used so far by the whole process (every thread, living or ended), s, from
+/// the `utime` and `stime` fields of Linux's `/proc/self/stat` in clock ticks of 1/100 s
+/// (the tick of every mainstream Linux build); `None` elsewhere. On a loaded machine the
+/// wall time of a parallel run says more about the other users than about ipmc; the CPU
+/// time does not.
+fn process_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/stat").ok()?;
+    parse_stat_cpu_s(&text)
+}
+
+/// `utime + stime` of a `/proc/<pid>/stat` line, s. The command name (field 2) may hold
+/// spaces and parentheses, so the fields are counted after its closing parenthesis.
+fn parse_stat_cpu_s(text: &str) -> Option<f64> {
+    let rest = &text[text.rfind(')')? + 1..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // After the name: state (field 3) ... utime is field 14, stime field 15.
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
 /// Runs the validation and writes the document.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
@@ -42,10 +64,32 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let cases = config.cases();
     let bar = Progress::new(cases.len() as u64, "validating (records)");
     let count = AtomicUsize::new(0);
+    // A run in the background (stderr redirected to a file) has no bar: it gets one line
+    // per record instead, so that its log shows how far it is and what it found.
+    let log_lines = !std::io::stderr().is_terminal();
+    let total = cases.len();
     let results = run_cases(&config, &|r: &CaseResult| {
-        count.fetch_add(1, Ordering::Relaxed);
+        let k = count.fetch_add(1, Ordering::Relaxed) + 1;
         bar.inc(1);
         bar.set_message(format!("{} -> {}", r.case.label, r.verdict));
+        if log_lines {
+            eprintln!(
+                "[{k}/{total}] {:.0} s  {} (seed {}, offset {:+.2} s) -> {}{} shrink {:.1} % (true {:.1} %), {:.1} s",
+                started.elapsed().as_secs_f64(),
+                r.case.label,
+                r.case.seed,
+                r.case.offset_s,
+                if r.effects.is_empty() {
+                    r.verdict.clone()
+                } else {
+                    r.effects.join(" + ")
+                },
+                if r.correct_strict() { "" } else if r.correct_group() { " (group)" } else { " WRONG" },
+                r.shrink_pct,
+                r.true_shrink_pct,
+                r.wall_s
+            );
+        }
     })
     .context("running the validation matrix")?;
     bar.finish();
@@ -58,6 +102,16 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         let opts = DiagnoseOptions::default();
         let d = diagnose(&sc.experiment, &sc.data, &opts, &NoProgress)
             .with_context(|| format!("diagnosing the seed's {}", sc.label))?;
+        if log_lines {
+            eprintln!(
+                "{:.0} s  seed record {} -> {} ({:.2} -> {:.2} x noise)",
+                started.elapsed().as_secs_f64(),
+                sc.label,
+                d.report.verdict.effect,
+                d.report.verdict.gap_before,
+                d.report.verdict.gap_after
+            );
+        }
         seed_reports.push((sc, d));
     }
     let seed_s = seed_started.elapsed().as_secs_f64();
@@ -73,9 +127,22 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let (bench_data, _) = render_case(&exp60, &bench_case, 60.0)?;
     let bench_opts = proof_options(20.0, 0);
     let load_bench = load_average();
+    let cpu0 = process_cpu_s();
     let t0 = Instant::now();
     let bench = diagnose(&exp60, &bench_data, &bench_opts, &NoProgress)?;
     let bench_s = t0.elapsed().as_secs_f64();
+    let bench_cpu_s = match (cpu0, process_cpu_s()) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
+    let load_after = load_average();
+    if log_lines {
+        eprintln!(
+            "{:.0} s  benchmark (60 s, whole catalog): {bench_s:.1} s, verdict {}",
+            started.elapsed().as_secs_f64(),
+            bench.report.verdict.effect
+        );
+    }
 
     let doc = document(
         &config,
@@ -83,7 +150,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         matrix_s,
         &seed_reports,
         seed_s,
-        (&bench, bench_s, &load_bench),
+        Bench {
+            diagnosis: &bench,
+            wall_s: bench_s,
+            cpu_s: bench_cpu_s,
+            load_before: &load_bench,
+            load_after: &load_after,
+        },
         &load_start,
         args.quick,
     );
@@ -106,6 +179,15 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The benchmark's measurements.
+struct Bench<'a> {
+    diagnosis: &'a ipmc_model::diagnose::Diagnosis,
+    wall_s: f64,
+    cpu_s: Option<f64>,
+    load_before: &'a str,
+    load_after: &'a str,
+}
+
 #[allow(clippy::too_many_arguments)]
 fn document(
     config: &ValidationConfig,
@@ -116,7 +198,7 @@ fn document(
         ipmc_model::diagnose::Diagnosis,
     )],
     seed_s: f64,
-    bench: (&ipmc_model::diagnose::Diagnosis, f64, &str),
+    bench: Bench<'_>,
     load: &str,
     quick: bool,
 ) -> String {
@@ -401,9 +483,32 @@ fn document(
         }
     }
     // Benchmark.
-    let (b, bs, bl) = bench;
+    let b = bench.diagnosis;
+    let threads = b.report.runtime.threads.max(1);
+    let cpu = match bench.cpu_s {
+        Some(c) => format!(
+            "; **{c:.1} s of CPU time** over all threads, that is {:.1} s per core on {threads} cores, the wall time to expect on the idle machine when the work spreads evenly",
+            c / threads as f64
+        ),
+        None => String::new(),
+    };
     let _ = writeln!(o, "\n## Performance\n");
-    let _ = writeln!(o, "A 60 s record (the experiment above stretched to 60 s, a weak `yaw_damping`, 3 fps camera) diagnosed from scratch with the whole catalog on this 2-core machine (load average {bl} when it started): **{bs:.1} s** ({} simulations on {} threads; verdict `{}`). The target is under 30 s.\n",
-        b.report.runtime.simulations, b.report.runtime.threads, b.report.verdict.effect);
+    let _ = writeln!(o, "A 60 s record (the experiment above stretched to 60 s, a weak `yaw_damping`, 3 fps camera) diagnosed from scratch with the whole catalog on this 2-core machine (load average {} when it started, {} when it ended; the machine is shared): **{:.1} s wall time**{cpu} ({} simulations on {threads} threads; verdict `{}`). The target is under 30 s.\n",
+        bench.load_before, bench.load_after, bench.wall_s,
+        b.report.runtime.simulations, b.report.verdict.effect);
     o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stat_cpu_time_is_utime_plus_stime_after_the_name() {
+        // A command name with a space and a parenthesis must not shift the fields.
+        let line = "4242 (ipmc (x) y) R 1 2 3 4 5 6 7 8 9 10 250 50 0 0 20 0 3 0 100";
+        assert_eq!(parse_stat_cpu_s(line), Some(3.0));
+        assert_eq!(parse_stat_cpu_s("4242 (ipmc) R 1"), None);
+        assert_eq!(parse_stat_cpu_s(""), None);
+    }
 }
