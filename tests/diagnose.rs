@@ -68,6 +68,8 @@ fn measured_record_names_the_withheld_yaw_damping() {
             .args([
                 "--candidates",
                 "yaw_damping,tether_drag,head_drag_scale,moment_gain",
+                "--jobs",
+                "2",
             ]),
         true,
     );
@@ -113,6 +115,9 @@ fn measured_record_names_the_withheld_yaw_damping() {
         report["yaml_snippet"].as_str().unwrap_or(""),
         "kind: yaw_damping",
     );
+    // The fits ran on the two worker threads asked for.
+    assert_eq!(report["runtime"]["threads"], 2);
+    assert!(report["runtime"]["simulations"].as_u64().unwrap_or(0) > 10);
     let html = std::fs::read_to_string(dir.join("report.html")).expect("html");
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert!(html.matches("<svg").count() >= 3, "plots inline");
@@ -247,4 +252,52 @@ fn scenario_effect_with_a_bad_value_is_located() {
     .expect("write");
     let out = run(ipmc().arg("simulate").arg(&p2), false);
     assert_contains(&stderr(&out), "yaw_damping");
+}
+
+#[test]
+fn blocking_force_does_not_match_a_free_vehicle() {
+    let dir = temp_dir("diag-force-vehicle");
+    let p = dir.join("tank.csv");
+    let mut csv = String::from("t_s,force_n\n");
+    for k in 0..40 {
+        csv.push_str(&format!("{},{}\n", k as f64 / 20.0, 1e-4));
+    }
+    std::fs::write(&p, csv).expect("write");
+    let out = run(
+        ipmc()
+            .args(["diagnose", "--scenario"])
+            .arg(data("experiment.yaml"))
+            .arg("--real")
+            .arg(&p),
+        false,
+    );
+    let e = stderr(&out);
+    assert_contains(&e, "channel `force_n` does not match the scenario");
+    assert_contains(&e, "free vehicle");
+    assert_contains(&e, "cantilever");
+}
+
+#[test]
+fn time_going_backwards_names_the_line() {
+    let dir = temp_dir("diag-t-backwards");
+    let p = dir.join("tank.csv");
+    std::fs::write(
+        &p,
+        "# camera log\nt_s,x_m,y_m\n0.0,0,0\n0.5,0.001,0\n0.4,0.002,0\n1.0,0.003,0\n",
+    )
+    .expect("write");
+    let out = run(
+        ipmc()
+            .args(["diagnose", "--scenario"])
+            .arg(data("experiment.yaml"))
+            .arg("--real")
+            .arg(&p),
+        false,
+    );
+    let e = stderr(&out);
+    assert_contains(&e, "tank.csv");
+    assert_contains(&e, "t_s");
+    // The third data row is on line 5 of the file (after the comment and the header).
+    assert_contains(&e, ":5");
+    assert!(!e.contains("panicked"), "{e}");
 }

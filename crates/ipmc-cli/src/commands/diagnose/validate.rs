@@ -60,6 +60,7 @@ fn parse_stat_cpu_s(text: &str) -> Option<f64> {
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let load_start = load_average();
+    let cpu_start = process_cpu_s();
     let config = ValidationConfig::full(args.quick);
     let cases = config.cases();
     let bar = Progress::new(cases.len() as u64, "validating (records)");
@@ -94,6 +95,14 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     .context("running the validation matrix")?;
     bar.finish();
     let matrix_s = started.elapsed().as_secs_f64();
+    let machine = format!(
+        "load average {load_start} at the start, {} at the end of the matrix{}",
+        load_average(),
+        match (cpu_start, process_cpu_s()) {
+            (Some(a), Some(b)) => format!("; {:.0} s of CPU time for the matrix", b - a),
+            _ => String::new(),
+        }
+    );
 
     // The seed's own curves.
     let seed_started = Instant::now();
@@ -157,7 +166,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             load_before: &load_bench,
             load_after: &load_after,
         },
-        &load_start,
+        &machine,
         args.quick,
     );
     if let Some(dir) = args.validation_out.parent() {
@@ -275,7 +284,7 @@ fn document(
     let _ = writeln!(o, "- Diagnosis: from the experiment without the effect, the whole catalog ({} effects), default options (6 alternating blocks, BIC threshold 10, bootstrap 400). Strengths: weak = 0.6 probe coordinates below \"off\" where the parameter has two sides (a factor of 0.94 for `moment_gain`), strong = 1.6 above; the PWM firmware at 20 Hz (weak) and 10 Hz (strong), its rate given to the diagnosis. Pairs at the weak strength (the first effect mirrored above \"off\"). Withheld effect: a tank slosh, a lateral force of {} N on a 12 s period, not in the catalog.",
         EffectKind::ALL.len(),
         config.withheld_n.iter().map(|f| format!("{f:.0e}")).collect::<Vec<_>>().join(" and "));
-    let _ = writeln!(o, "- Machine: 2 cores shared with other work (load average {load} at the start); {} records diagnosed two at a time in {:.0} s, {:.1} s per record on average (one thread each, the scenario's probe runs shared).\n", results.len(), matrix_s, mean_t);
+    let _ = writeln!(o, "- Machine: 2 cores shared with other work ({load}); {} records diagnosed two at a time in {:.0} s, {:.1} s per record on average (one thread each, the scenario's probe runs shared).\n", results.len(), matrix_s, mean_t);
     let _ = writeln!(o, "## Results\n");
     let _ = writeln!(o, "| measure | result | target |\n|---|---|---|");
     let _ = writeln!(
@@ -283,6 +292,17 @@ fn document(
         "| **top-1 correct, single effects (verdict = injected)** | {} | >= 90 % |",
         pct(strict, singles.len())
     );
+    for strength in ["weak", "strong"] {
+        let of: Vec<&&CaseResult> = singles
+            .iter()
+            .filter(|r| r.case.label.ends_with(strength))
+            .collect();
+        let _ = writeln!(
+            o,
+            "| top-1 correct, {strength} strength | {} | |",
+            pct(of.iter().filter(|r| r.correct_strict()).count(), of.len())
+        );
+    }
     let _ = writeln!(
         o,
         "| **correct or in the flagged confusable group** | {} | |",
@@ -419,7 +439,10 @@ fn document(
                 let vals: Vec<String> = k
                     .fit_parameters()
                     .iter()
-                    .filter_map(|p| e.get(p.field).map(|x| format!("{} = {:.4}", p.field, x)))
+                    .filter_map(|p| {
+                        e.get(p.field)
+                            .map(|x| format!("{} = {}", p.field, super::summary::round_sig(x, 4)))
+                    })
                     .collect();
                 format!("{} ({})", k.name(), vals.join(", "))
             })
@@ -482,6 +505,23 @@ fn document(
             let _ = writeln!(o, "- {}: steady segments {}.", sc.label, segs.join("; "));
         }
     }
+    for (sc, d) in seed {
+        let v = &d.report.verdict;
+        let _ = writeln!(
+            o,
+            "- {}: {}{}.",
+            sc.label,
+            v.summary,
+            v.partial
+                .as_ref()
+                .map(|p| format!(" (best partial candidate: {p})"))
+                .unwrap_or_default()
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\nWhat these findings mean physically: docs/diagnose.md, \"The seed's own results\"."
+    );
     // Benchmark.
     let b = bench.diagnosis;
     let threads = b.report.runtime.threads.max(1);
