@@ -231,6 +231,6 @@ pub fn page(d: &Diagnosis, data_name: &str) -> String {
         }
         let _ = write!(o, "</ul>");
     }
-    let _ = write!(o, "<p>Method: docs/diagnose.md.</p></body></html>\n");
+    let _ = writeln!(o, "<p>Method: docs/diagnose.md.</p></body></html>");
     o
 }
