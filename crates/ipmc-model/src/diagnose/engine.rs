@@ -574,6 +574,11 @@ fn run(
     let n_held = ctx.count(Some(false)) as f64;
     let mut scored: Vec<Scored> = Vec::new();
     let mut rescreened = false;
+    let base_significant = base_held / n_held - 1.0
+        > noise_bound(
+            ctx.effective_fraction(&base_eval.raw, Some(false)) * n_held,
+            ctx.obs.len() as f64,
+        );
     loop {
         let best = scored
             .iter()
@@ -606,10 +611,32 @@ fn run(
         } else {
             base_held
         };
+        // Look-alikes of the explaining effect (those acting first on the same
+        // coordinate) are fitted from a wider margin: confusability is judged between
+        // full fits only, and the interpolated screening can misjudge a look-alike by a
+        // third of the noise when the scenario's own clock offset is biased (the
+        // validation's `moment_gain` record with a 1.3 s offset was screened at 1.32x the
+        // noise and fitted at 0.88x like the `relaxation_time` that was named alone).
+        // Only for a real gap: on a record within the noise every candidate "explains",
+        // and fitting more of them would only multiply the chances of a false name.
+        let kin_limit = match best {
+            Some(b) if explains && base_significant => b
+                .fitted
+                .kinds()
+                .first()
+                .and_then(|k| k.coordinates().first().copied())
+                .map(|coord| (coord, 2.5 * b.heldout_ssr + 3.0 * options.confusable_margin)),
+            _ => None,
+        };
         let room = options.max_refined.saturating_sub(scored.len());
         let batch: Vec<&Screened> = screened
             .iter()
-            .filter(|s| s.active && s.heldout_ssr < limit && !fitted_kinds.contains(&s.kind))
+            .filter(|s| {
+                let kin = kin_limit.is_some_and(|(coord, l)| {
+                    s.kind.coordinates().first() == Some(&coord) && s.heldout_ssr < l
+                });
+                s.active && (s.heldout_ssr < limit || kin) && !fitted_kinds.contains(&s.kind)
+            })
             .take(options.refined.min(room))
             .collect();
         if batch.is_empty() {

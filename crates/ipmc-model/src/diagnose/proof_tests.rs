@@ -157,3 +157,45 @@ fn an_effect_outside_the_catalog_is_unexplained() {
     assert_eq!(top.as_deref(), Some("y_m"));
     assert!(!v.remaining.is_empty());
 }
+
+/// One seed of the validation matrix (seed 23, clock offset +1.3 s: the seed whose
+/// flapping-path effects the full matrix confused most), every catalog effect at both
+/// strengths. A long run, kept out of `cargo test`:
+/// `cargo test -p ipmc-model --release --lib -- --ignored validation_seed_23 --nocapture`.
+#[test]
+#[ignore]
+fn validation_seed_23_singles() {
+    use super::validate::{run_cases, ValidationConfig};
+    let config = ValidationConfig {
+        seeds: vec![(23, 1.3)],
+        pairs: Vec::new(),
+        withheld_n: Vec::new(),
+        none_per_seed: 0,
+        ..ValidationConfig::full(true)
+    };
+    let results = run_cases(&config, &|r| {
+        eprintln!(
+            "{} -> {} (confusable with {:?}), shrink {:.1} % (true {:.1} %), {:.1} s",
+            r.case.label, r.verdict, r.confusable_with, r.shrink_pct, r.true_shrink_pct, r.wall_s
+        );
+    })
+    .expect("validation");
+    let n = results.len() as f64;
+    let strict = results.iter().filter(|r| r.correct_strict()).count() as f64;
+    let group = results.iter().filter(|r| r.correct_group()).count() as f64;
+    eprintln!(
+        "seed 23: top-1 {:.1} %, correct or in the group {:.1} % of {n}",
+        100.0 * strict / n,
+        100.0 * group / n
+    );
+    assert!(group / n >= 0.9, "{group} of {n}");
+    for r in &results {
+        if r.correct_group() && r.true_shrink_pct.is_finite() {
+            assert!(
+                (r.shrink_pct - r.true_shrink_pct).abs() <= 10.0,
+                "{}",
+                r.case.label
+            );
+        }
+    }
+}
