@@ -25,7 +25,14 @@ fn shared() -> &'static (Experiment, Prepared, DiagnoseOptions) {
     static SHARED: OnceLock<(Experiment, Prepared, DiagnoseOptions)> = OnceLock::new();
     SHARED.get_or_init(|| {
         let exp = proof_experiment(DURATION_S);
-        let opts = proof_options(20.0, 2);
+        // At most four full fits instead of six: the tests' records (seed 7, 0.2 s
+        // offset) rank the injected effect among the first three, and the cap keeps the
+        // diagnosis's share of `cargo test` within its budget (the `unexplained` record
+        // fits the most). The full matrix runs with the defaults.
+        let opts = DiagnoseOptions {
+            max_refined: 4,
+            ..proof_options(20.0, 2)
+        };
         let case = Case {
             label: "horizon".into(),
             truth: Truth::None,
