@@ -25,7 +25,14 @@ fn shared() -> &'static (Experiment, Prepared, DiagnoseOptions) {
     static SHARED: OnceLock<(Experiment, Prepared, DiagnoseOptions)> = OnceLock::new();
     SHARED.get_or_init(|| {
         let exp = proof_experiment(DURATION_S);
-        let opts = proof_options(20.0, 2);
+        // At most four full fits instead of six: the tests' records (seed 7, 0.2 s
+        // offset) rank the injected effect among the first three, and the cap keeps the
+        // diagnosis's share of `cargo test` within its budget (the `unexplained` record
+        // fits the most). The full matrix runs with the defaults.
+        let opts = DiagnoseOptions {
+            max_refined: 4,
+            ..proof_options(20.0, 2)
+        };
         let case = Case {
             label: "horizon".into(),
             truth: Truth::None,
@@ -156,4 +163,46 @@ fn an_effect_outside_the_catalog_is_unexplained() {
         .map(|c| c.channel.clone());
     assert_eq!(top.as_deref(), Some("y_m"));
     assert!(!v.remaining.is_empty());
+}
+
+/// One seed of the validation matrix (seed 23, clock offset +1.3 s: the seed whose
+/// flapping-path effects the full matrix confused most), every catalog effect at both
+/// strengths. A long run, kept out of `cargo test`:
+/// `cargo test -p ipmc-model --release --lib -- --ignored validation_seed_23 --nocapture`.
+#[test]
+#[ignore]
+fn validation_seed_23_singles() {
+    use super::validate::{run_cases, ValidationConfig};
+    let config = ValidationConfig {
+        seeds: vec![(23, 1.3)],
+        pairs: Vec::new(),
+        withheld_n: Vec::new(),
+        none_per_seed: 0,
+        ..ValidationConfig::full(true)
+    };
+    let results = run_cases(&config, &|r| {
+        eprintln!(
+            "{} -> {} (confusable with {:?}), shrink {:.1} % (true {:.1} %), {:.1} s",
+            r.case.label, r.verdict, r.confusable_with, r.shrink_pct, r.true_shrink_pct, r.wall_s
+        );
+    })
+    .expect("validation");
+    let n = results.len() as f64;
+    let strict = results.iter().filter(|r| r.correct_strict()).count() as f64;
+    let group = results.iter().filter(|r| r.correct_group()).count() as f64;
+    eprintln!(
+        "seed 23: top-1 {:.1} %, correct or in the group {:.1} % of {n}",
+        100.0 * strict / n,
+        100.0 * group / n
+    );
+    assert!(group / n >= 0.9, "{group} of {n}");
+    for r in &results {
+        if r.correct_group() && r.true_shrink_pct.is_finite() {
+            assert!(
+                (r.shrink_pct - r.true_shrink_pct).abs() <= 10.0,
+                "{}",
+                r.case.label
+            );
+        }
+    }
 }
