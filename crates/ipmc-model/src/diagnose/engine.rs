@@ -693,12 +693,25 @@ fn run(
         if changed {
             notes
                 .push("the noise level was re-estimated from the best candidate's residual".into());
+            let best_offset_s = best.fitted.eval.offset_s;
             let fits: Vec<Scored> = std::mem::take(&mut scored);
             let base_train = ctx.ssr(&base_eval.raw, Some(true));
             for s in fits {
                 let k = s.fitted.k();
                 scored.push(score(&ctx, s.fitted, base_train, k));
             }
+            // The screening estimates are sums of squares in units of the noise too: redo
+            // them in the new units, so that the ranking's screened entries compare with
+            // the fitted ones (the probes are reused, no new simulation).
+            screened = screen(
+                &ctx,
+                &ctx.tight_base,
+                &base_eval,
+                probe_runs,
+                &base_of,
+                Some(best_offset_s),
+            )?;
+            screened.sort_by(|a, b| a.heldout_ssr.total_cmp(&b.heldout_ssr));
         }
     }
     let base_train = ctx.ssr(&base_eval.raw, Some(true));
