@@ -12,6 +12,23 @@ fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).to_string()
 }
 
+/// Writes `csv` as `file` in a fresh directory, diagnoses it against `scenario`, expects
+/// a failure and returns its stderr.
+fn diagnose_fails(dir_name: &str, file: &str, csv: &str, scenario: &std::path::Path) -> String {
+    let dir = temp_dir(dir_name);
+    let p = dir.join(file);
+    std::fs::write(&p, csv).expect("write");
+    let out = run(
+        ipmc()
+            .args(["diagnose", "--scenario"])
+            .arg(scenario)
+            .arg("--real")
+            .arg(&p),
+        false,
+    );
+    stderr(&out)
+}
+
 #[test]
 fn diagnose_help_has_examples() {
     let out = run(ipmc().args(["diagnose", "--help"]), true);
@@ -126,79 +143,48 @@ fn measured_record_names_the_withheld_yaw_damping() {
 
 #[test]
 fn record_without_time_column_is_refused() {
-    let dir = temp_dir("diag-no-t");
-    let p = dir.join("bad.csv");
-    std::fs::write(&p, "time,x_m\n0,0\n1,0.001\n2,0.002\n").expect("write");
-    let out = run(
-        ipmc()
-            .args(["diagnose", "--scenario"])
-            .arg(data("experiment.yaml"))
-            .arg("--real")
-            .arg(&p),
-        false,
+    let e = diagnose_fails(
+        "diag-no-t",
+        "bad.csv",
+        "time,x_m\n0,0\n1,0.001\n2,0.002\n",
+        &data("experiment.yaml"),
     );
-    let e = stderr(&out);
     assert_contains(&e, "bad.csv");
     assert_contains(&e, "`t_s`");
 }
 
 #[test]
 fn record_without_a_known_channel_is_refused() {
-    let dir = temp_dir("diag-no-channel");
-    let p = dir.join("bad.csv");
-    std::fs::write(&p, "t_s,temperature_c\n0,20\n1,20\n2,21\n3,21\n").expect("write");
-    let out = run(
-        ipmc()
-            .args(["diagnose", "--scenario"])
-            .arg(data("experiment.yaml"))
-            .arg("--real")
-            .arg(&p),
-        false,
+    let e = diagnose_fails(
+        "diag-no-channel",
+        "bad.csv",
+        "t_s,temperature_c\n0,20\n1,20\n2,21\n3,21\n",
+        &data("experiment.yaml"),
     );
-    let e = stderr(&out);
     assert_contains(&e, "no usable channel");
     assert_contains(&e, "`x_m`");
 }
 
 #[test]
 fn record_shorter_than_a_drive_period_is_refused() {
-    let dir = temp_dir("diag-short");
-    let p = dir.join("short.csv");
-    std::fs::write(
-        &p,
-        "# a quarter of a 2 Hz period\nt_s,x_m,y_m\n0,0,0\n0.1,0.0001,0\n0.2,0.0002,0\n0.25,0.0003,\n",
-    )
-    .expect("write");
-    let out = run(
-        ipmc()
-            .args(["diagnose", "--scenario"])
-            .arg(data("experiment.yaml"))
-            .arg("--real")
-            .arg(&p),
-        false,
-    );
-    let e = stderr(&out);
+    let csv = "# a quarter of a 2 Hz period\nt_s,x_m,y_m\n\
+               0,0,0\n0.1,0.0001,0\n0.2,0.0002,0\n0.25,0.0003,\n";
+    let e = diagnose_fails("diag-short", "short.csv", csv, &data("experiment.yaml"));
     assert_contains(&e, "shorter than one drive period");
 }
 
 #[test]
 fn head_channels_do_not_match_a_clamped_strip() {
-    let dir = temp_dir("diag-mismatch");
-    let p = dir.join("tank.csv");
     let mut csv = String::from("t_s,x_m,heading_rad\n");
     for k in 0..30 {
         csv.push_str(&format!("{},{},0\n", k as f64 / 3.0, 0.001 * k as f64));
     }
-    std::fs::write(&p, csv).expect("write");
-    let out = run(
-        ipmc()
-            .args(["diagnose", "--scenario"])
-            .arg(repo_root().join("scenarios/cantilever-4v.yaml"))
-            .arg("--real")
-            .arg(&p),
-        false,
+    let e = diagnose_fails(
+        "diag-mismatch",
+        "tank.csv",
+        &csv,
+        &repo_root().join("scenarios/cantilever-4v.yaml"),
     );
-    let e = stderr(&out);
     assert_contains(&e, "channel `x_m` does not match the scenario");
     assert_contains(&e, "clamped strip");
 }
@@ -256,22 +242,16 @@ fn scenario_effect_with_a_bad_value_is_located() {
 
 #[test]
 fn blocking_force_does_not_match_a_free_vehicle() {
-    let dir = temp_dir("diag-force-vehicle");
-    let p = dir.join("tank.csv");
     let mut csv = String::from("t_s,force_n\n");
     for k in 0..40 {
         csv.push_str(&format!("{},{}\n", k as f64 / 20.0, 1e-4));
     }
-    std::fs::write(&p, csv).expect("write");
-    let out = run(
-        ipmc()
-            .args(["diagnose", "--scenario"])
-            .arg(data("experiment.yaml"))
-            .arg("--real")
-            .arg(&p),
-        false,
+    let e = diagnose_fails(
+        "diag-force-vehicle",
+        "tank.csv",
+        &csv,
+        &data("experiment.yaml"),
     );
-    let e = stderr(&out);
     assert_contains(&e, "channel `force_n` does not match the scenario");
     assert_contains(&e, "free vehicle");
     assert_contains(&e, "cantilever");
@@ -279,22 +259,12 @@ fn blocking_force_does_not_match_a_free_vehicle() {
 
 #[test]
 fn time_going_backwards_names_the_line() {
-    let dir = temp_dir("diag-t-backwards");
-    let p = dir.join("tank.csv");
-    std::fs::write(
-        &p,
+    let e = diagnose_fails(
+        "diag-t-backwards",
+        "tank.csv",
         "# camera log\nt_s,x_m,y_m\n0.0,0,0\n0.5,0.001,0\n0.4,0.002,0\n1.0,0.003,0\n",
-    )
-    .expect("write");
-    let out = run(
-        ipmc()
-            .args(["diagnose", "--scenario"])
-            .arg(data("experiment.yaml"))
-            .arg("--real")
-            .arg(&p),
-        false,
+        &data("experiment.yaml"),
     );
-    let e = stderr(&out);
     assert_contains(&e, "tank.csv");
     assert_contains(&e, "t_s");
     // The third data row is on line 5 of the file (after the comment and the header).
