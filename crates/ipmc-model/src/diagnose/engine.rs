@@ -24,7 +24,7 @@ use super::report::{
     Alignment, ChannelGap, ChannelNoise, ChannelTrace, DataSummary, Diagnosis, RankedEffect,
     Report, Runtime, Traces, Verdict,
 };
-use super::screen::{probe_configs, screen, Probe, Screened};
+use super::screen::{probe_list, screen, Probe, Screened};
 use super::split::Split;
 use super::{DiagnoseError, DiagnoseOptions};
 use crate::effects::{EffectConfig, EffectKind};
@@ -231,24 +231,12 @@ fn prepare_in_pool(
             }
         })
         .collect();
-    let probe_list: Vec<(
-        EffectKind,
-        Option<crate::effects::FitParameter>,
-        f64,
-        EffectConfig,
-    )> = applicable
-        .iter()
-        .flat_map(|&k| {
-            probe_configs(k, &base_config(options, k))
-                .into_iter()
-                .map(move |(p, c, cfg)| (k, p, c, cfg))
-        })
-        .collect();
+    let planned = probe_list(&applicable, &|k| base_config(options, k));
     let lin_runs = if exp.is_vehicle() { 5 } else { 0 };
-    progress.stage("screening", probe_list.len() + lin_runs);
+    progress.stage("screening", planned.len() + lin_runs);
     let (probes, lin) = rayon::join(
         || {
-            probe_list
+            planned
                 .par_iter()
                 .map(|(k, p, c, cfg)| {
                     let r = corrected_run(
@@ -301,7 +289,7 @@ fn prepare_in_pool(
         horizon_s,
         tight,
         loose,
-        simulations: 2 + probe_list.len() + lin_runs,
+        simulations: 2 + planned.len() + lin_runs,
         probes: probe_runs,
         notes,
         linearization: lin,
@@ -799,19 +787,7 @@ fn run(
         let prior: Vec<EffectConfig> = last.configs.clone();
         let current = ctx.run_loose(&prior)?;
         let current_eval = ctx.evaluate(&current);
-        let plist: Vec<(
-            EffectKind,
-            Option<crate::effects::FitParameter>,
-            f64,
-            EffectConfig,
-        )> = pool
-            .iter()
-            .flat_map(|&k| {
-                probe_configs(k, &base_of(k))
-                    .into_iter()
-                    .map(move |(p, c, cfg)| (k, p, c, cfg))
-            })
-            .collect();
+        let plist = probe_list(&pool, &base_of);
         progress.stage("second effect", plist.len() + 16);
         let runs: Vec<_> = plist
             .par_iter()

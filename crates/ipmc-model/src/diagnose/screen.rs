@@ -88,6 +88,25 @@ pub fn probe_count(kind: EffectKind) -> usize {
     probe_configs(kind, &kind.default_config()).len()
 }
 
+/// One probe to run: the effect, the parameter it probes (none for an effect without
+/// fitted parameters), the probe coordinate and the entry.
+pub type ProbeConfig = (EffectKind, Option<FitParameter>, f64, EffectConfig);
+
+/// The probes of every effect of `kinds`, each from its base entry `base_of(kind)`.
+pub fn probe_list(
+    kinds: &[EffectKind],
+    base_of: &dyn Fn(EffectKind) -> EffectConfig,
+) -> Vec<ProbeConfig> {
+    kinds
+        .iter()
+        .flat_map(|&k| {
+            probe_configs(k, &base_of(k))
+                .into_iter()
+                .map(move |(p, c, cfg)| (k, p, c, cfg))
+        })
+        .collect()
+}
+
 /// The probe configurations of `kind`: per fitted parameter, that parameter at its probe
 /// strengths and the others off, with the probe's coordinate; one, the base entry, for an
 /// effect without fitted parameters.
