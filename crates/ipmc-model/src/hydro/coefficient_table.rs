@@ -14,7 +14,7 @@
 //! coefficient (test below), against coefficients of order 0.01 to 2 and the CFD fits'
 //! own scatter of several per cent.
 
-use super::coefficients::{FinCoefficients, ResistiveCoefficients};
+use super::coefficients::ResistiveCoefficients;
 
 /// Number of equal intervals of the ratio `u` in the table.
 pub const INTERVALS: usize = 1024;
@@ -65,13 +65,16 @@ pub struct CoefficientTable {
 }
 
 impl CoefficientTable {
-    /// Tabulates `curves` (their smooth holds included).
-    pub fn new(curves: &FinCoefficients) -> Self {
+    /// Tabulates the curves `at_with_slope(theta)` (values and their derivatives with
+    /// respect to the angle of attack, smooth holds included).
+    pub fn new(
+        at_with_slope: &dyn Fn(f64) -> (ResistiveCoefficients, ResistiveCoefficients),
+    ) -> Self {
         let h = 1.0 / INTERVALS as f64;
         let knot = |k: usize| {
             let u = k as f64 * h;
             let (theta, dtheta_du) = angle_of_ratio(u);
-            let (c, dc) = curves.at_with_slope(theta);
+            let (c, dc) = at_with_slope(theta);
             // Slopes per unit of the interval variable t = (u - u_k) / h.
             (c, dc.tangential * dtheta_du * h, dc.normal * dtheta_du * h)
         };
@@ -130,13 +133,14 @@ impl CoefficientTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hydro::FinCoefficients;
     use crate::params::HydroParams;
 
     /// The table reproduces the smooth curves, values and slopes, between the knots too.
     #[test]
     fn table_matches_the_smooth_curves_between_knots() {
         let curves = FinCoefficients::new(&HydroParams::default());
-        let table = CoefficientTable::new(&curves);
+        let table = CoefficientTable::new(&|theta| curves.at_with_slope(theta));
         let (mut err_value, mut err_slope) = (0.0f64, 0.0f64);
         // 7 points per interval, none on a knot.
         let n = 7 * INTERVALS;
@@ -163,7 +167,7 @@ mod tests {
     #[test]
     fn ends_are_the_axial_and_the_normal_flow() {
         let curves = FinCoefficients::new(&HydroParams::default());
-        let table = CoefficientTable::new(&curves);
+        let table = CoefficientTable::new(&|theta| curves.at_with_slope(theta));
         let axial = curves.at(0.0);
         let across = curves.at(std::f64::consts::FRAC_PI_2);
         assert!((table.at(0.0).tangential - axial.tangential).abs() < 1e-15);

@@ -75,74 +75,18 @@ fn poly_with_slope(ascending: &[f64], x: f64) -> (f64, f64) {
     (p, dp)
 }
 
-/// The coefficient curves of a fin, with their table for the right-hand side.
+/// The smooth coefficient curves: the fits of eq 4.17-4.18, projected by eq 4.19, with the
+/// two smooth holds.
 #[derive(Debug, Clone)]
-pub struct FinCoefficients {
+struct SmoothCurves {
     cd: Vec<f64>,
     cl: Vec<f64>,
     angle_max_rad: f64,
-    table: Option<Arc<CoefficientTable>>,
 }
 
-impl FinCoefficients {
-    /// Builds the curves from `params` and tabulates them.
-    pub fn new(params: &HydroParams) -> Self {
-        let mut curves = Self {
-            cd: params.cd_poly.clone(),
-            cl: params.cl_poly.clone(),
-            angle_max_rad: params.angle_max_rad.min(std::f64::consts::FRAC_PI_2),
-            table: None,
-        };
-        curves.table = Some(Arc::new(CoefficientTable::new(&curves)));
-        curves
-    }
-
-    /// The coefficients at the flow ratio `u = |v_perp| / (|v_perp| + |v_par|)` (the angle
-    /// of attack `theta = atan(u / (1 - u))`), from the table.
+impl SmoothCurves {
     #[inline]
-    pub fn at_ratio(&self, u: f64) -> ResistiveCoefficients {
-        match &self.table {
-            Some(t) => t.at(u),
-            None => self.at(u.atan2(1.0 - u)),
-        }
-    }
-
-    /// [`FinCoefficients::at_ratio`] and its derivatives `d/du`, from the table.
-    #[inline]
-    pub fn at_ratio_with_slope(&self, u: f64) -> (ResistiveCoefficients, ResistiveCoefficients) {
-        match &self.table {
-            Some(t) => t.at_with_slope(u),
-            None => {
-                let theta = u.atan2(1.0 - u);
-                let dtheta_du = 1.0 / (u * u + (1.0 - u) * (1.0 - u));
-                let (c, dc) = self.at_with_slope(theta);
-                (
-                    c,
-                    ResistiveCoefficients {
-                        tangential: dc.tangential * dtheta_du,
-                        normal: dc.normal * dtheta_du,
-                    },
-                )
-            }
-        }
-    }
-
-    /// Eq 4.17-4.19 (resolved) with sharp holds, for reference and tests.
-    pub fn exact(params: &HydroParams, theta_rad: f64) -> ResistiveCoefficients {
-        let amax = params.angle_max_rad.min(std::f64::consts::FRAC_PI_2);
-        let th = theta_rad.clamp(0.0, amax);
-        let cd = poly_eval(&params.cd_poly, th);
-        let cl = poly_eval(&params.cl_poly, th);
-        let (s, c) = th.sin_cos();
-        ResistiveCoefficients {
-            tangential: (cd * c - cl * s).max(0.0),
-            normal: cd * s + cl * c,
-        }
-    }
-
-    /// The coefficients at angle of attack `theta_rad` in [0, pi/2], with smooth holds.
-    #[inline]
-    pub fn at(&self, theta_rad: f64) -> ResistiveCoefficients {
+    fn at(&self, theta_rad: f64) -> ResistiveCoefficients {
         let th = self.angle_max_rad - softplus(self.angle_max_rad - theta_rad, SMOOTH_ANGLE_RAD);
         let cd = poly_eval(&self.cd, th);
         let cl = poly_eval(&self.cl, th);
@@ -152,13 +96,8 @@ impl FinCoefficients {
             normal: cd * s + cl * c,
         }
     }
-}
 
-impl FinCoefficients {
-    /// The coefficients at `theta_rad` (exactly those of [`FinCoefficients::at`]) and
-    /// their derivatives with respect to the angle, for the analytic Jacobian of the
-    /// resistive forces.
-    pub fn at_with_slope(&self, theta_rad: f64) -> (ResistiveCoefficients, ResistiveCoefficients) {
+    fn at_with_slope(&self, theta_rad: f64) -> (ResistiveCoefficients, ResistiveCoefficients) {
         let hold = self.angle_max_rad - theta_rad;
         let th = self.angle_max_rad - softplus(hold, SMOOTH_ANGLE_RAD);
         let dth = softplus_slope(hold, SMOOTH_ANGLE_RAD);
@@ -179,6 +118,65 @@ impl FinCoefficients {
                 normal: dnormal * dth,
             },
         )
+    }
+}
+
+/// The coefficient curves of a fin, with their table for the right-hand side.
+#[derive(Debug, Clone)]
+pub struct FinCoefficients {
+    curves: SmoothCurves,
+    table: Arc<CoefficientTable>,
+}
+
+impl FinCoefficients {
+    /// Builds the curves from `params` and tabulates them.
+    pub fn new(params: &HydroParams) -> Self {
+        let curves = SmoothCurves {
+            cd: params.cd_poly.clone(),
+            cl: params.cl_poly.clone(),
+            angle_max_rad: params.angle_max_rad.min(std::f64::consts::FRAC_PI_2),
+        };
+        let table = Arc::new(CoefficientTable::new(&|theta| curves.at_with_slope(theta)));
+        Self { curves, table }
+    }
+
+    /// The coefficients at the flow ratio `u = |v_perp| / (|v_perp| + |v_par|)` (the angle
+    /// of attack `theta = atan(u / (1 - u))`), from the table.
+    #[inline]
+    pub fn at_ratio(&self, u: f64) -> ResistiveCoefficients {
+        self.table.at(u)
+    }
+
+    /// [`FinCoefficients::at_ratio`] and its derivatives `d/du`, from the table.
+    #[inline]
+    pub fn at_ratio_with_slope(&self, u: f64) -> (ResistiveCoefficients, ResistiveCoefficients) {
+        self.table.at_with_slope(u)
+    }
+
+    /// Eq 4.17-4.19 (resolved) with sharp holds, for reference and tests.
+    pub fn exact(params: &HydroParams, theta_rad: f64) -> ResistiveCoefficients {
+        let amax = params.angle_max_rad.min(std::f64::consts::FRAC_PI_2);
+        let th = theta_rad.clamp(0.0, amax);
+        let cd = poly_eval(&params.cd_poly, th);
+        let cl = poly_eval(&params.cl_poly, th);
+        let (s, c) = th.sin_cos();
+        ResistiveCoefficients {
+            tangential: (cd * c - cl * s).max(0.0),
+            normal: cd * s + cl * c,
+        }
+    }
+
+    /// The coefficients at angle of attack `theta_rad` in [0, pi/2], with smooth holds.
+    #[inline]
+    pub fn at(&self, theta_rad: f64) -> ResistiveCoefficients {
+        self.curves.at(theta_rad)
+    }
+
+    /// The coefficients at `theta_rad` (exactly those of [`FinCoefficients::at`]) and
+    /// their derivatives with respect to the angle, for the analytic Jacobian of the
+    /// resistive forces.
+    pub fn at_with_slope(&self, theta_rad: f64) -> (ResistiveCoefficients, ResistiveCoefficients) {
+        self.curves.at_with_slope(theta_rad)
     }
 }
 
