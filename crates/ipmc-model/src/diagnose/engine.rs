@@ -550,7 +550,6 @@ fn run(
         &base_of,
         None,
     )?;
-    screened.sort_by(|a, b| a.heldout_ssr.total_cmp(&b.heldout_ssr));
 
     // Full fits of the most promising, in batches. While the gap stays unexplained the
     // next candidates of the screening follow. Once a candidate explains it, the screening
@@ -591,7 +590,6 @@ fn run(
                         &base_of,
                         Some(bb.fitted.eval.offset_s),
                     )?;
-                    screened.sort_by(|a, b| a.heldout_ssr.total_cmp(&b.heldout_ssr));
                 }
                 rescreened = true;
             }
@@ -699,7 +697,6 @@ fn run(
                 &base_of,
                 Some(best_offset_s),
             )?;
-            screened.sort_by(|a, b| a.heldout_ssr.total_cmp(&b.heldout_ssr));
         }
     }
     let base_train = ctx.ssr(&base_eval.raw, Some(true));
@@ -819,7 +816,6 @@ fn run(
             Some(current_eval.offset_s),
         )?;
         s2.retain(|s| s.active);
-        s2.sort_by(|a, b| a.heldout_ssr.total_cmp(&b.heldout_ssr));
         // Three joint fits, so that an effect the interpolated screening ranks just behind
         // another (two drive-chain effects, two drags on surge) is compared on equal terms
         // and named as confusable when it fits as well.

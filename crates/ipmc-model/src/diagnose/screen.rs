@@ -159,7 +159,8 @@ impl Knots {
 }
 
 /// The screening of every probed effect against the current model (its trajectory and
-/// evaluation), with the probes run on top of that model.
+/// evaluation), with the probes run on top of that model; best (smallest held-out sum of
+/// squares) first.
 pub fn screen(
     ctx: &Context<'_>,
     current: &Trajectory,
@@ -262,6 +263,7 @@ pub fn screen(
             &bases(kind),
         ));
     }
+    out.sort_by(|a, b| a.heldout_ssr.total_cmp(&b.heldout_ssr));
     Ok(out)
 }
 
