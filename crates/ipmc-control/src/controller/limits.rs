@@ -111,15 +111,11 @@ impl LimitsConfig {
     /// Clips a command; returns the applied amplitude and bias and which limits acted.
     pub fn apply(&self, amplitude_v: f64, bias_v: f64) -> (f64, f64, Saturation) {
         let mut sat = Saturation::default();
-        let mut b = bias_v;
         let mut b_max = self.bias_max_abs_v;
         if let Some(p) = self.peak_max_v {
             b_max = b_max.min(p);
         }
-        if b.abs() > b_max {
-            b = b_max.copysign(b);
-            sat.bias = true;
-        }
+        let b = clip(bias_v, -b_max, b_max, &mut sat.bias);
         let mut a_max = self.amplitude_max_v;
         let mut a_min = self.amplitude_min_v;
         if let Some(p) = self.peak_max_v {
@@ -127,14 +123,7 @@ impl LimitsConfig {
             a_max = a_max.min(room);
             a_min = a_min.max(-room);
         }
-        let mut a = amplitude_v;
-        if a > a_max {
-            a = a_max;
-            sat.amplitude = true;
-        } else if a < a_min {
-            a = a_min;
-            sat.amplitude = true;
-        }
+        let a = clip(amplitude_v, a_min, a_max, &mut sat.amplitude);
         (a, b, sat)
     }
 
@@ -146,23 +135,12 @@ impl LimitsConfig {
         if let Some(p) = self.peak_max_v {
             a_max = a_max.min(p);
         }
-        let mut a = amplitude_v;
-        if a > a_max {
-            a = a_max;
-            sat.amplitude = true;
-        } else if a < self.amplitude_min_v {
-            a = self.amplitude_min_v;
-            sat.amplitude = true;
-        }
+        let a = clip(amplitude_v, self.amplitude_min_v, a_max, &mut sat.amplitude);
         let mut b_max = self.bias_max_abs_v;
         if let Some(p) = self.peak_max_v {
             b_max = b_max.min((p - a.abs()).max(0.0));
         }
-        let mut b = bias_v;
-        if b.abs() > b_max {
-            b = b_max.copysign(b);
-            sat.bias = true;
-        }
+        let b = clip(bias_v, -b_max, b_max, &mut sat.bias);
         (a, b, sat)
     }
 
@@ -206,6 +184,19 @@ impl LimitsConfig {
             VoltagePriority::Bias => self.apply(amplitude_v, bias_v),
             VoltagePriority::Amplitude => self.apply_amplitude_first(amplitude_v, bias_v),
         }
+    }
+}
+
+/// `x` clipped to `[lo, hi]` (the upper bound checked first), setting `clipped` when it was.
+fn clip(x: f64, lo: f64, hi: f64, clipped: &mut bool) -> f64 {
+    if x > hi {
+        *clipped = true;
+        hi
+    } else if x < lo {
+        *clipped = true;
+        lo
+    } else {
+        x
     }
 }
 
