@@ -27,7 +27,6 @@
 //! file.
 
 // The verbs adopt these helpers one by one; until all of them do, some items are unused.
-#![allow(dead_code)]
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -117,16 +116,12 @@ pub enum McapLogError {
 /// Severity of a [`McapLog::log`] message (the `foxglove.LogLevel` numbers).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LogLevel {
-    /// Detail for developers.
-    Debug = 1,
     /// A normal event (waypoint reached, controller switched).
     Info = 2,
     /// Something to look at (saturated voltage, lost radio packet).
     Warning = 3,
     /// A failure (divergence, link down).
     Error = 4,
-    /// The run stopped.
-    Fatal = 5,
 }
 
 /// One line of a [`McapLog::scene_lines`] update.
@@ -140,8 +135,6 @@ pub struct SceneLine {
     pub rgba: [f64; 4],
     /// Line width in screen pixels.
     pub thickness_px: f64,
-    /// Joins the last point to the first (obstacle outlines).
-    pub closed: bool,
 }
 
 impl SceneLine {
@@ -152,14 +145,7 @@ impl SceneLine {
             points,
             rgba,
             thickness_px: 2.0,
-            closed: false,
         }
-    }
-
-    /// Closes the line into a loop.
-    pub fn closed(mut self) -> Self {
-        self.closed = true;
-        self
     }
 }
 
@@ -241,16 +227,6 @@ impl McapLog {
             offset_ns,
             summary: None,
         })
-    }
-
-    /// The output path.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
-    /// Messages written so far.
-    pub fn messages(&self) -> u64 {
-        self.messages
     }
 
     fn write_err(&self, e: impl std::fmt::Display) -> McapLogError {
@@ -446,8 +422,8 @@ impl McapLog {
                     "arrows": [], "cubes": [], "spheres": [], "cylinders": [],
                     "triangles": [], "texts": [], "models": [],
                     "lines": [{
-                        // 0 is LINE_STRIP, 1 is LINE_LOOP.
-                        "type": if line.closed { 1 } else { 0 },
+                        // LINE_STRIP.
+                        "type": 0,
                         "pose": pose_json(0.0, 0.0, 0.0),
                         "thickness": line.thickness_px,
                         "scale_invariant": true,
@@ -824,8 +800,7 @@ mod tests {
                 "rock",
                 vec![(1.0, 1.0), (1.2, 1.0), (1.1, 1.3)],
                 [0.5, 0.5, 0.5, 1.0],
-            )
-            .closed()],
+            )],
         )
         .unwrap();
         log.log(0.45, LogLevel::Warning, "voltage saturated at 5 V")
@@ -899,7 +874,7 @@ mod tests {
         assert_eq!(line["points"].as_array().unwrap().len(), 3);
         assert_eq!(fin[0].2["entities"][0]["frame_id"], "vehicle");
         let (_, _, _, obstacles) = &topics["/map/obstacles"];
-        assert_eq!(obstacles[0].2["entities"][0]["lines"][0]["type"], 1);
+        assert_eq!(obstacles[0].2["entities"][0]["lines"][0]["type"], 0);
 
         let (_, _, _, logs) = &topics["/log"];
         assert_eq!(logs[0].2["level"], 3);

@@ -8,9 +8,6 @@
 //! [`Progress`] is `Clone + Send + Sync` (it shares one bar), so parallel sweep workers can
 //! each call [`Progress::inc`].
 
-// The verbs adopt these helpers one by one; until all of them do, some items are unused.
-#![allow(dead_code)]
-
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -23,7 +20,6 @@ pub const REVEAL_AFTER: Duration = Duration::from_millis(700);
 
 const BAR_TEMPLATE: &str =
     "{prefix:.bold} [{bar:32.cyan/blue}] {pos}/{len} {percent:>3}% eta {eta} {msg}";
-const SPINNER_TEMPLATE: &str = "{prefix:.bold} {spinner} {pos} {msg} ({elapsed})";
 
 #[derive(Debug)]
 struct Inner {
@@ -43,29 +39,14 @@ pub struct Progress {
 impl Progress {
     /// A bar for `total` steps, labelled `label` (`simulate`, `sweep 5 x 7`).
     pub fn new(total: u64, label: &str) -> Self {
-        Self::build(Some(total), label, std::io::stderr().is_terminal())
+        Self::build(total, label, std::io::stderr().is_terminal())
     }
 
-    /// A spinner for work of unknown length (waiting for radio packets).
-    pub fn spinner(label: &str) -> Self {
-        Self::build(None, label, std::io::stderr().is_terminal())
-    }
-
-    /// A progress indicator that never draws, whatever the terminal.
-    pub fn hidden() -> Self {
-        Self::build(None, "", false)
-    }
-
-    fn build(total: Option<u64>, label: &str, enabled: bool) -> Self {
-        let bar = ProgressBar::with_draw_target(total, ProgressDrawTarget::hidden());
-        let template = if total.is_some() {
-            BAR_TEMPLATE
-        } else {
-            SPINNER_TEMPLATE
-        };
+    fn build(total: u64, label: &str, enabled: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
         // The templates are constants; should one ever fail to parse, the default style
         // still shows progress.
-        let style = ProgressStyle::with_template(template)
+        let style = ProgressStyle::with_template(BAR_TEMPLATE)
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> ");
         bar.set_style(style);
@@ -89,15 +70,7 @@ impl Progress {
             && !inner.revealed.swap(true, Ordering::Relaxed)
         {
             inner.bar.set_draw_target(ProgressDrawTarget::stderr());
-            if inner.bar.length().is_none() {
-                inner.bar.enable_steady_tick(Duration::from_millis(120));
-            }
         }
-    }
-
-    /// Whether the bar is being drawn.
-    pub fn is_visible(&self) -> bool {
-        self.inner.revealed.load(Ordering::Relaxed) && !self.inner.bar.is_hidden()
     }
 
     /// Advances by `delta` steps.
@@ -112,24 +85,10 @@ impl Progress {
         self.maybe_reveal();
     }
 
-    /// Steps done so far.
-    pub fn position(&self) -> u64 {
-        self.inner.bar.position()
-    }
-
     /// The text after the bar (`t = 12.5 s`, `best 7.2 mm/s`).
     pub fn set_message(&self, message: impl Into<String>) {
         self.inner.bar.set_message(message.into());
         self.maybe_reveal();
-    }
-
-    /// Prints a line above the bar (or plainly to standard error when no bar is drawn).
-    pub fn println(&self, line: &str) {
-        if self.is_visible() {
-            self.inner.bar.println(line);
-        } else {
-            eprintln!("{line}");
-        }
     }
 
     /// Removes the bar; the command then prints its own summary.
@@ -153,22 +112,22 @@ mod tests {
 
     #[test]
     fn counts_steps_without_a_terminal() {
-        let p = Progress::build(Some(100), "simulate", false);
+        let p = Progress::build(100, "simulate", false);
         let worker = p.clone();
         std::thread::spawn(move || worker.inc(40)).join().unwrap();
         p.inc(2);
         p.set_message("t = 1.0 s");
-        assert_eq!(p.position(), 42);
+        assert_eq!(p.inner.bar.position(), 42);
         p.set_position(99);
-        assert_eq!(p.position(), 99);
-        assert!(!p.is_visible());
+        assert_eq!(p.inner.bar.position(), 99);
+        assert!(!p.inner.revealed.load(Ordering::Relaxed));
         p.finish();
         assert!(p.inner.bar.is_finished());
     }
 
     #[test]
     fn short_work_stays_hidden_even_on_a_terminal() {
-        let p = Progress::build(Some(10), "sweep", true);
+        let p = Progress::build(10, "sweep", true);
         p.inc(10);
         // Under REVEAL_AFTER has passed, so nothing was drawn.
         assert!(!p.inner.revealed.load(Ordering::Relaxed));
@@ -177,8 +136,8 @@ mod tests {
 
     #[test]
     fn long_work_is_revealed_on_a_terminal_only() {
-        let on_terminal = Progress::build(Some(10), "fit", true);
-        let off_terminal = Progress::build(Some(10), "fit", false);
+        let on_terminal = Progress::build(10, "fit", true);
+        let off_terminal = Progress::build(10, "fit", false);
         std::thread::sleep(REVEAL_AFTER + Duration::from_millis(20));
         on_terminal.inc(1);
         off_terminal.inc(1);
@@ -186,8 +145,5 @@ mod tests {
         assert!(!off_terminal.inner.revealed.load(Ordering::Relaxed));
         on_terminal.finish();
         off_terminal.finish();
-        let spinner = Progress::hidden();
-        spinner.inc(3);
-        assert_eq!(spinner.position(), 3);
     }
 }

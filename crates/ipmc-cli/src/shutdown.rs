@@ -2,16 +2,13 @@
 //!
 //! `main` calls [`listen`] before any verb runs, so every verb answers SIGINT (Ctrl-C) and
 //! SIGTERM (`kill`, a batch scheduler, systemd). A simulation, sweep or `drive` session
-//! calls [`install`] to say that it polls [`requested`] (or `shutdown::check()?`) in its
+//! calls [`install`] to say that it polls [`requested`] in its
 //! loop: on the first signal the loop stops at the next step, the command flushes its CSV
 //! log, finishes its MCAP file (see `mcap_log`), stops the fin (drive sends zero voltage)
 //! and returns [`Interrupted`]; `main` then exits with [`exit_code`], 128 + the signal's
 //! number as shells report it (130 for SIGINT, 143 for SIGTERM). A verb that does not poll
 //! (nothing to save) exits at once with the same code. A second signal exits at once, for
 //! a loop that no longer responds.
-
-// The verbs adopt these helpers one by one; until all of them do, some items are unused.
-#![allow(dead_code)]
 
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::sync::{Arc, OnceLock};
@@ -23,7 +20,7 @@ pub const EXIT_INTERRUPTED: u8 = 130;
 
 static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
 static INSTALLED: OnceLock<Result<(), String>> = OnceLock::new();
-/// The signal that requested the stop (0: none, or [`request`]).
+/// The signal that requested the stop (0: none).
 static SIGNAL: AtomicI32 = AtomicI32::new(0);
 /// Whether the running verb polls the flag and saves its work on a stop.
 static GRACEFUL: AtomicBool = AtomicBool::new(false);
@@ -53,7 +50,7 @@ fn code_of(signal: i32) -> i32 {
     }
 }
 
-/// The exit code after a stop: 130 for SIGINT (and a stop requested by the program),
+/// The exit code after a stop: 130 for SIGINT,
 /// 143 for SIGTERM.
 pub fn exit_code() -> u8 {
     u8::try_from(code_of(SIGNAL.load(Ordering::SeqCst))).unwrap_or(EXIT_INTERRUPTED)
@@ -107,24 +104,9 @@ pub fn install() -> Arc<AtomicBool> {
     flag().clone()
 }
 
-/// Whether a stop was requested (Ctrl-C, SIGTERM or [`request`]).
+/// Whether a stop was requested (Ctrl-C or SIGTERM).
 pub fn requested() -> bool {
     flag().load(Ordering::SeqCst)
-}
-
-/// `Err(Interrupted)` once a stop was requested, for `shutdown::check()?` in loops.
-pub fn check() -> Result<(), Interrupted> {
-    if requested() {
-        Err(Interrupted)
-    } else {
-        Ok(())
-    }
-}
-
-/// Requests a stop from inside the program (an emergency stop from the link watchdog,
-/// or a test).
-pub fn request() {
-    flag().store(true, Ordering::SeqCst);
 }
 
 #[cfg(test)]
@@ -171,7 +153,6 @@ mod tests {
             "run through the parent test"
         );
         assert!(!requested());
-        assert_eq!(check(), Ok(()));
         let flag = install();
         let again = install();
         assert!(Arc::ptr_eq(&flag, &again), "installed once");
@@ -190,9 +171,6 @@ mod tests {
         assert!(requested(), "the handler set the flag");
         assert_eq!(exit_code(), 130);
         assert!(flag.load(Ordering::SeqCst));
-        assert_eq!(check(), Err(Interrupted));
         assert_eq!(Interrupted.to_string(), "interrupted");
-        request();
-        assert!(requested());
     }
 }

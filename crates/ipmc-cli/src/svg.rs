@@ -16,9 +16,6 @@
 //! (first, minimum, maximum and last of each pixel column), which keeps files small
 //! without changing what is drawn.
 
-// The verbs adopt these helpers one by one; until all of them do, some items are unused.
-#![allow(dead_code)]
-
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -83,8 +80,6 @@ pub enum Style {
     Dashed,
     /// Markers only (measurements).
     Markers,
-    /// A solid line with markers.
-    LineMarkers,
 }
 
 /// One named data series of a plot.
@@ -178,10 +173,6 @@ pub struct Plot {
     pub y_label: String,
     /// The data.
     pub series: Vec<Series>,
-    /// Fixed x range in data units; `None` fits the data.
-    pub x_range: Option<(f64, f64)>,
-    /// Fixed y range in data units; `None` fits the data.
-    pub y_range: Option<(f64, f64)>,
     /// X axis scale.
     pub x_scale: Scale,
     /// Y axis scale.
@@ -196,8 +187,6 @@ impl Plot {
             x_label: x_label.to_string(),
             y_label: y_label.to_string(),
             series: Vec::new(),
-            x_range: None,
-            y_range: None,
             x_scale: Scale::Linear,
             y_scale: Scale::Linear,
         }
@@ -214,28 +203,11 @@ impl Plot {
         self.series.push(series);
     }
 
-    /// Fixes the x range.
-    pub fn with_x_range(mut self, min: f64, max: f64) -> Self {
-        self.x_range = Some((min, max));
-        self
-    }
-
-    /// Fixes the y range.
-    pub fn with_y_range(mut self, min: f64, max: f64) -> Self {
-        self.y_range = Some((min, max));
-        self
-    }
-
     /// Sets the axis scales (Bode plots: `Scale::Log, Scale::Linear`).
     pub fn with_scales(mut self, x: Scale, y: Scale) -> Self {
         self.x_scale = x;
         self.y_scale = y;
         self
-    }
-
-    /// This plot alone as an SVG document.
-    pub fn to_svg(&self) -> String {
-        Figure::new("").with(self.clone()).to_svg()
     }
 }
 
@@ -274,12 +246,6 @@ impl BarChart {
         }
     }
 
-    /// Adds a bar (builder style).
-    pub fn with_bar(mut self, label: &str, value: f64) -> Self {
-        self.push(label, value);
-        self
-    }
-
     /// Adds a bar.
     pub fn push(&mut self, label: &str, value: f64) {
         self.bars.push(Bar {
@@ -287,11 +253,6 @@ impl BarChart {
             value,
             color: None,
         });
-    }
-
-    /// This chart alone as an SVG document.
-    pub fn to_svg(&self) -> String {
-        Figure::new("").with(self.clone()).to_svg()
     }
 
     fn height(&self) -> f64 {
@@ -612,20 +573,16 @@ impl Layout {
             bx = (bx.0.min(x), bx.1.max(x));
             by = (by.0.min(y), by.1.max(y));
         }
-        let fixed = |r: Option<(f64, f64)>, s: Scale| {
-            r.map(|(a, b)| (s.forward(a), s.forward(b)))
-                .filter(|(a, b)| a.is_finite() && b.is_finite())
-        };
         // The x axis (time, mostly) ends where the data ends: 60 s of data on an axis to
         // 70 s looks like a run that stopped early. The y axis snaps to round ticks.
         let (x_ticks, x_labels, x_range) = axis(
-            fixed(plot.x_range, plot.x_scale).or(Some(widen(bx.0, bx.1))),
+            Some(widen(bx.0, bx.1)),
             bx,
             plot.x_scale,
             ((width_px - 200.0) / 90.0).clamp(3.0, 10.0) as usize,
         );
         let (y_ticks, y_labels, y_range) = axis(
-            fixed(plot.y_range, plot.y_scale),
+            None,
             by,
             plot.y_scale,
             ((height_px - TOP - BOTTOM) / 45.0).clamp(2.0, 8.0) as usize,
@@ -823,7 +780,7 @@ fn render_plot(
             let run: Vec<(f64, f64)> = run.iter().flatten().copied().collect();
             occupied.extend(sample_path(&thin(&run), 8.0));
         }
-        if matches!(s.style, Style::Line | Style::Dashed | Style::LineMarkers) {
+        if matches!(s.style, Style::Line | Style::Dashed) {
             let dash = if s.style == Style::Dashed {
                 " stroke-dasharray=\"7 4\""
             } else {
@@ -842,7 +799,7 @@ fn render_plot(
                 );
             }
         }
-        if matches!(s.style, Style::Markers | Style::LineMarkers) {
+        if matches!(s.style, Style::Markers) {
             let _ = writeln!(out, "<g fill=\"{}\" fill-opacity=\"0.85\">", escape(&color));
             for (x, y) in pixels.iter().flatten() {
                 let _ = writeln!(out, "<circle cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"3\"/>");
@@ -967,7 +924,7 @@ fn legend(out: &mut String, plot: &Plot, frame: &Frame, occupied: &[(f64, f64)])
                 x + 28.0
             );
         }
-        if matches!(s.style, Style::Markers | Style::LineMarkers) {
+        if matches!(s.style, Style::Markers) {
             let _ = writeln!(
                 out,
                 "<circle cx=\"{:.2}\" cy=\"{cy:.2}\" r=\"3\" fill=\"{color}\"/>",
@@ -1282,33 +1239,6 @@ impl Canvas {
         }
     }
 
-    /// A canvas fitted around `points` with a relative padding (0.05 = 5 % per side).
-    pub fn fit<I: IntoIterator<Item = (f64, f64)>>(
-        title: &str,
-        points: I,
-        padding: f64,
-        max_side_px: f64,
-        unit_label: &str,
-    ) -> Self {
-        let mut bx = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut by = (f64::INFINITY, f64::NEG_INFINITY);
-        for (x, y) in points {
-            if x.is_finite() && y.is_finite() {
-                bx = (bx.0.min(x), bx.1.max(x));
-                by = (by.0.min(y), by.1.max(y));
-            }
-        }
-        let (bx, by) = (widen(bx.0, bx.1), widen(by.0, by.1));
-        let pad = padding.max(0.0) * (bx.1 - bx.0).max(by.1 - by.0);
-        Canvas::new(
-            title,
-            (bx.0 - pad, bx.1 + pad),
-            (by.0 - pad, by.1 + pad),
-            max_side_px,
-            unit_label,
-        )
-    }
-
     /// Pixels per data unit (the same on both axes).
     pub fn scale(&self) -> f64 {
         self.scale_px_per_unit
@@ -1422,17 +1352,6 @@ impl Canvas {
         );
     }
 
-    /// A dot of fixed pixel radius (waypoints, measured positions).
-    pub fn dot(&mut self, center: (f64, f64), radius_px: f64, color: &str) {
-        let (cx, cy) = self.to_px(center);
-        self.occupy_disk((cx, cy), radius_px);
-        let _ = writeln!(
-            self.elements,
-            "<circle cx=\"{cx:.2}\" cy=\"{cy:.2}\" r=\"{radius_px:.2}\" fill=\"{}\"/>",
-            escape(color)
-        );
-    }
-
     /// A rectangle `length` by `width` (data units) centred at `center` with its length
     /// along `angle_rad` (counter-clockwise from +x): a vehicle body at its heading.
     pub fn rotated_rect(
@@ -1504,11 +1423,6 @@ impl Canvas {
     /// Adds a legend entry drawn as a swatch of `paint`.
     pub fn legend_entry(&mut self, label: &str, paint: &Paint) {
         self.legend.push((label.to_string(), paint.clone()));
-    }
-
-    /// Writes the drawing to a file.
-    pub fn save(&self, path: &Path) -> Result<(), SvgError> {
-        save_svg(path, &self.to_svg())
     }
 
     /// The drawing as an SVG document, with metric axes, a grid and the legend.
@@ -1688,6 +1602,11 @@ mod tests {
         doc.descendants().filter(|n| n.has_tag_name(tag)).count()
     }
 
+    /// One plot alone as an SVG document.
+    fn plot_svg(plot: &Plot) -> String {
+        Figure::new("").with(plot.clone()).to_svg()
+    }
+
     fn texts(doc: &roxmltree::Document<'_>) -> Vec<String> {
         doc.descendants()
             .filter(|n| n.has_tag_name("text"))
@@ -1716,7 +1635,7 @@ mod tests {
     fn the_x_axis_ends_with_the_data() {
         let t: Vec<f64> = (0..=3000).map(|k| f64::from(k) * 0.02).collect();
         let plot = Plot::new("p", "t (s)", "v").with(Series::from_xy("v", &t, &t, Style::Line));
-        let svg = plot.to_svg();
+        let svg = plot_svg(&plot);
         assert!(svg.contains(">60<"), "a tick at the data's end");
         assert!(!svg.contains(">70<"), "no axis beyond the data");
     }
@@ -1796,11 +1715,12 @@ mod tests {
                     .with_color("#000"),
                 ),
             )
-            .with(
-                BarChart::new("Ranking", "speed (mm/s)")
-                    .with_bar("4 V, 1 Hz", 7.2)
-                    .with_bar("2 V, 0.5 Hz", -1.5),
-            );
+            .with({
+                let mut ranking = BarChart::new("Ranking", "speed (mm/s)");
+                ranking.push("4 V, 1 Hz", 7.2);
+                ranking.push("2 V, 0.5 Hz", -1.5);
+                ranking
+            });
         let svg = fig.to_svg();
         let doc = well_formed(&svg);
         let all = texts(&doc);
@@ -1879,7 +1799,7 @@ mod tests {
         let plot = Plot::new("Bode", "frequency (Hz)", "gain (dB)")
             .with(Series::line("G", pts))
             .with_scales(Scale::Log, Scale::Linear);
-        let svg = plot.to_svg();
+        let svg = plot_svg(&plot);
         let doc = well_formed(&svg);
         let all = texts(&doc);
         for label in ["0.01", "0.1", "1", "10", "100"] {
@@ -1889,7 +1809,7 @@ mod tests {
 
     #[test]
     fn empty_plot_says_no_data() {
-        let svg = Plot::new("empty", "x", "y").to_svg();
+        let svg = plot_svg(&Plot::new("empty", "x", "y"));
         let doc = well_formed(&svg);
         assert!(texts(&doc).contains(&"no data".to_string()));
     }
@@ -1923,7 +1843,6 @@ mod tests {
             &Paint::stroke("#0a0", 2.0),
         );
         c.arrow((1.0, 0.5), (1.2, 0.5), "#000", 1.5, 8.0);
-        c.dot((0.1, 0.1), 3.0, "#000");
         c.text((0.1, 0.9), "start & goal", 12.0, "#000");
         c.legend_entry("obstacle", &Paint::fill("#888"));
         c.legend_entry("path", &Paint::stroke("#0a0", 2.0));
@@ -1952,13 +1871,5 @@ mod tests {
         assert!((span(|p| p.1) - 80.0).abs() < 0.02);
         assert_eq!(count(&doc, "polyline"), 1);
         assert!(texts(&doc).iter().any(|t| t == "x (m)"));
-    }
-
-    #[test]
-    fn canvas_fit_pads_around_points() {
-        let c = Canvas::fit("", [(0.0, 0.0), (4.0, 1.0)], 0.05, 600.0, "m");
-        let (x, _) = c.to_px((-0.2, 0.0));
-        assert!((x - 62.0).abs() < 1e-6);
-        assert!((c.scale() - 600.0 / 4.4).abs() < 1e-9);
     }
 }

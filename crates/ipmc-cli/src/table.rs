@@ -14,9 +14,6 @@
 //! first line and the provenance in a sidecar `*.meta.json`, so the output of
 //! `ipmc simulate` can be read back by `ipmc diagnose`, pandas, polars or a spreadsheet.
 
-// The verbs adopt these helpers one by one; until all of them do, some items are unused.
-#![allow(dead_code)]
-
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -346,18 +343,6 @@ fn quoted_list<S: AsRef<str>>(names: &[S]) -> String {
 }
 
 impl Table {
-    /// Builds a table in memory (for tests and for data computed by a command).
-    pub fn new(source_name: &str, columns: Vec<String>, rows: Vec<Vec<Option<f64>>>) -> Self {
-        let lines = (0..rows.len() as u64).map(|i| i + 2).collect();
-        Table {
-            source_name: source_name.to_string(),
-            columns,
-            rows,
-            lines,
-            not_numbers: Vec::new(),
-        }
-    }
-
     /// The file name used in errors.
     pub fn source_name(&self) -> &str {
         &self.source_name
@@ -376,11 +361,6 @@ impl Table {
     /// Whether there are no data rows.
     pub fn is_empty(&self) -> bool {
         self.rows.is_empty()
-    }
-
-    /// The data rows, each with one cell per column.
-    pub fn rows(&self) -> &[Vec<Option<f64>>] {
-        &self.rows
     }
 
     /// The 1-based file line of data row `row`.
@@ -642,11 +622,6 @@ impl TableWriter {
                 })?;
         }
         Ok(())
-    }
-
-    /// The column names.
-    pub fn columns(&self) -> &[String] {
-        &self.columns
     }
 
     /// Rows written so far.

@@ -20,9 +20,6 @@
 //! field's line by walking the dotted path through the indentation of the YAML text, so those
 //! errors name `file:line` too.
 
-// The verbs adopt these helpers one by one; until all of them do, some items are unused.
-#![allow(dead_code)]
-
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -66,37 +63,6 @@ pub enum ConfigError {
 }
 
 impl ConfigError {
-    /// The located diagnostic, when the error points into the file's text.
-    pub fn diagnostic(&self) -> Option<&Diagnostic> {
-        match self {
-            ConfigError::Read { .. } | ConfigError::NotText { .. } => None,
-            ConfigError::Parse(d) | ConfigError::Field(d) => Some(d),
-        }
-    }
-
-    /// The 1-based line of the problem, when known.
-    pub fn line(&self) -> Option<usize> {
-        self.diagnostic().and_then(|d| d.line)
-    }
-
-    /// The 1-based column of the problem, when known.
-    pub fn column(&self) -> Option<usize> {
-        self.diagnostic().and_then(|d| d.column)
-    }
-
-    /// The dotted field path (`model.fin.length_m`), when known.
-    pub fn field_path(&self) -> Option<&str> {
-        self.diagnostic().and_then(|d| d.field_path.as_deref())
-    }
-
-    /// The fix hint, when there is one.
-    pub fn hint(&self) -> Option<&str> {
-        match self {
-            ConfigError::Read { .. } | ConfigError::NotText { .. } => None,
-            ConfigError::Parse(d) | ConfigError::Field(d) => d.hint.as_deref(),
-        }
-    }
-
     /// Replaces the fix hint, for callers that know better than the generic one
     /// (`"the fin of Table 3.1 is 0.02 m long"`).
     pub fn with_hint(mut self, hint: impl Into<String>) -> Self {
@@ -905,6 +871,41 @@ fn walk<'a>(text: &'a str, field_path: &str) -> Walk<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Accessors the tests use to check where an error points (the binary only prints it).
+    impl ConfigError {
+        /// The located diagnostic, when the error points into the file's text.
+        fn diagnostic(&self) -> Option<&Diagnostic> {
+            match self {
+                ConfigError::Read { .. } | ConfigError::NotText { .. } => None,
+                ConfigError::Parse(d) | ConfigError::Field(d) => Some(d),
+            }
+        }
+
+        /// The 1-based line of the problem, when known.
+        fn line(&self) -> Option<usize> {
+            self.diagnostic().and_then(|d| d.line)
+        }
+
+        /// The 1-based column of the problem, when known.
+        fn column(&self) -> Option<usize> {
+            self.diagnostic().and_then(|d| d.column)
+        }
+
+        /// The dotted field path (`model.fin.length_m`), when known.
+        fn field_path(&self) -> Option<&str> {
+            self.diagnostic().and_then(|d| d.field_path.as_deref())
+        }
+
+        /// The fix hint, when there is one.
+        fn hint(&self) -> Option<&str> {
+            match self {
+                ConfigError::Read { .. } | ConfigError::NotText { .. } => None,
+                ConfigError::Parse(d) | ConfigError::Field(d) => d.hint.as_deref(),
+            }
+        }
+    }
+
     use serde::Deserialize;
 
     #[derive(Debug, Deserialize, PartialEq)]

@@ -8,10 +8,8 @@
 //! backoff while the vehicle is held stopped); this module only wires it to the terminal, the
 //! pose sources and the logs.
 //!
-//! The seam for closed-loop control is [`source::SetpointSource`]: the scenario's open-loop
-//! input is one implementation, [`source::ClosedLoop`] runs an `ipmc-control` controller on the
-//! tracked pose. Once scenarios name a controller, `drive` builds it here exactly as
-//! `ipmc simulate` does.
+//! The setpoints come from a [`source::SetpointSource`] asked with the latest pose; the
+//! scenario's open-loop input is the one implementation.
 
 mod log;
 mod operator;
@@ -239,10 +237,9 @@ impl Run {
             event: "log",
             state: Some(
                 match level {
-                    Level::Debug => "debug",
                     Level::Info => "info",
                     Level::Warning => "warning",
-                    Level::Error | Level::Fatal => "error",
+                    Level::Error => "error",
                 }
                 .into(),
             ),
@@ -374,9 +371,7 @@ impl Run {
             None => self.source.setpoint_at(t, pose.as_ref())?,
         };
         let before = self.session.supervisor().setpoint();
-        if self.source.saturates() && self.manual.is_none() {
-            self.session.set_setpoint_clamped(sp);
-        } else if let Err(e) = self.session.set_setpoint(sp) {
+        if let Err(e) = self.session.set_setpoint(sp) {
             // Open-loop inputs were checked at load and operator input on entry; this is a
             // last line of defence, and the safe reaction is to end the run.
             self.note(now, Level::Error, &e.to_string())?;

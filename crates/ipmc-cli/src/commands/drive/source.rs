@@ -1,5 +1,4 @@
-//! Where the setpoints of `ipmc drive` come from: the scenario's input (open loop), or a
-//! controller of `ipmc-control` closing the loop over the tracked pose.
+//! Where the setpoints of `ipmc drive` come from: the scenario's input (open loop).
 //!
 //! Open loop, the scenario's `input:` is turned into a schedule of setpoints (amplitude, bias,
 //! frequency), the quantities the vehicle protocol carries: `kind: sine` is one setpoint from
@@ -8,12 +7,10 @@
 //! Every setpoint is checked against the drive limits when the scenario is loaded, so a bad
 //! scenario fails before the port is opened.
 //!
-//! Closed loop, [`ClosedLoop`] runs any [`ipmc_control::controller::Controller`] on the same
-//! code as in simulation: the measurement is the tracker's heading and the speed estimated
-//! from its positions (eq 5.1), and the controller's command is saturated to the limits.
+//! The drive loop asks a [`SetpointSource`] with the latest pose, so a source that closes
+//! the loop over the tracked pose fits in without changing the loop.
 
 use anyhow::anyhow;
-use ipmc_control::controller::{Controller, Measurement, Reference};
 use ipmc_link::{DriveLimits, Setpoint};
 use ipmc_model::InputConfig;
 
@@ -32,9 +29,6 @@ pub struct PoseEstimate {
 pub trait SetpointSource {
     /// The setpoint at `t_s`, given the latest pose estimate if there is one.
     fn setpoint_at(&mut self, t_s: f64, pose: Option<&PoseEstimate>) -> anyhow::Result<Setpoint>;
-    /// Whether the output must be saturated to the limits (controllers) rather than checked
-    /// (open-loop inputs, checked when loaded).
-    fn saturates(&self) -> bool;
     /// A short description for logs.
     fn describe(&self) -> String;
 }
@@ -150,10 +144,6 @@ impl SetpointSource for OpenLoop {
         Ok(self.at(t_s))
     }
 
-    fn saturates(&self) -> bool {
-        false
-    }
-
     fn describe(&self) -> String {
         let parts: Vec<String> = self
             .segments
@@ -170,105 +160,9 @@ impl SetpointSource for OpenLoop {
     }
 }
 
-/// A controller of `ipmc-control` closing the loop over the tracked pose.
-///
-/// The scenario format does not name a controller yet; when it does, `drive` builds this from
-/// the scenario exactly as `ipmc simulate` builds its controller, and nothing else changes.
-/// Until then only the tests construct it.
-#[cfg_attr(not(test), allow(dead_code))]
-pub struct ClosedLoop {
-    controller: Box<dyn Controller>,
-    reference: Box<dyn FnMut(f64) -> Reference + Send>,
-    frequency_hz: f64,
-    period_s: f64,
-    last_update_s: Option<f64>,
-    last: Setpoint,
-}
-
-impl std::fmt::Debug for ClosedLoop {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ClosedLoop")
-            .field("controller", &self.controller.name())
-            .field("period_s", &self.period_s)
-            .finish()
-    }
-}
-
-#[cfg_attr(not(test), allow(dead_code))]
-impl ClosedLoop {
-    /// Runs `controller` every `period_s` against `reference(t)`; its frequency is used until
-    /// the first update.
-    pub fn new(
-        controller: Box<dyn Controller>,
-        reference: Box<dyn FnMut(f64) -> Reference + Send>,
-        period_s: f64,
-        frequency_hz: f64,
-    ) -> Self {
-        ClosedLoop {
-            controller,
-            reference,
-            frequency_hz,
-            period_s,
-            last_update_s: None,
-            last: Setpoint {
-                frequency_hz,
-                ..Setpoint::OFF
-            },
-        }
-    }
-}
-
-impl SetpointSource for ClosedLoop {
-    fn setpoint_at(&mut self, t_s: f64, pose: Option<&PoseEstimate>) -> anyhow::Result<Setpoint> {
-        // Without a pose there is nothing to feed back; the supervisor's pose timeout stops
-        // the run if the tracker stays silent.
-        let Some(pose) = pose else {
-            return Ok(self.last);
-        };
-        if self.last_update_s.is_some_and(|t| t_s - t < self.period_s) {
-            return Ok(self.last);
-        }
-        let dt = self.last_update_s.map_or(self.period_s, |t| t_s - t);
-        self.last_update_s = Some(t_s);
-        let measurement = Measurement {
-            t_s,
-            speed_mps: pose.speed_mps,
-            heading_rad: pose.heading_rad,
-        };
-        let reference = (self.reference)(t_s);
-        let cmd = self
-            .controller
-            .step(&reference, &measurement, dt)
-            .map_err(|e| anyhow!("controller `{}`: {e}", self.controller.name()))?;
-        self.last = Setpoint {
-            amplitude_v: cmd.amplitude_v,
-            bias_v: cmd.bias_v,
-            frequency_hz: if cmd.frequency_hz > 0.0 {
-                cmd.frequency_hz
-            } else {
-                self.frequency_hz
-            },
-        };
-        Ok(self.last)
-    }
-
-    fn saturates(&self) -> bool {
-        true
-    }
-
-    fn describe(&self) -> String {
-        format!(
-            "closed loop ({} every {} s)",
-            self.controller.name(),
-            self.period_s
-        )
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ipmc_control::controller::{Command, Saturation};
     use ipmc_model::input::ScheduleSegment;
 
     #[test]
@@ -337,57 +231,5 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("schedule"));
-    }
-
-    /// A proportional speed law `A = 1000 e_v` (the shape of eq 5.2 without feed-forward).
-    struct Proportional;
-
-    impl Controller for Proportional {
-        fn step(
-            &mut self,
-            r: &Reference,
-            m: &Measurement,
-            _dt_s: f64,
-        ) -> Result<Command, ipmc_control::ControlError> {
-            Ok(Command {
-                amplitude_v: 1000.0 * (r.speed_ref_mps - m.speed_mps),
-                bias_v: 0.0,
-                frequency_hz: 2.0,
-                saturated: Saturation::default(),
-                reference_clamped: false,
-            })
-        }
-        fn reset(&mut self) {}
-        fn name(&self) -> &'static str {
-            "test-proportional"
-        }
-    }
-
-    #[test]
-    fn closed_loop_runs_a_controller_on_the_pose() {
-        let mut cl = ClosedLoop::new(
-            Box::new(Proportional),
-            Box::new(|_| Reference {
-                speed_ref_mps: 0.005,
-                heading_ref_rad: 0.0,
-            }),
-            0.5,
-            2.0,
-        );
-        assert!(cl.saturates());
-        assert_eq!(cl.setpoint_at(0.0, None).unwrap().amplitude_v, 0.0);
-        let pose = PoseEstimate {
-            t_s: 1.0,
-            speed_mps: 0.002,
-            heading_rad: 0.0,
-        };
-        assert!((cl.setpoint_at(1.0, Some(&pose)).unwrap().amplitude_v - 3.0).abs() < 1e-9);
-        // Within the period the command holds.
-        let faster = PoseEstimate {
-            speed_mps: 0.004,
-            ..pose
-        };
-        assert!((cl.setpoint_at(1.2, Some(&faster)).unwrap().amplitude_v - 3.0).abs() < 1e-9);
-        assert!((cl.setpoint_at(1.6, Some(&faster)).unwrap().amplitude_v - 1.0).abs() < 1e-9);
     }
 }
