@@ -69,3 +69,111 @@ fn bad_ranges_are_explained() {
     let out = run(ipmc().args(["sweep", "--amplitude", "2:9:3"]), false);
     assert_contains(&String::from_utf8_lossy(&out.stderr), "outside 0..5 V");
 }
+
+/// SIGTERM (and Ctrl-C) in the middle of a long sweep: the points already running finish,
+/// no new one starts, the map of the finished points is written with its header and a
+/// sidecar that says it is partial, and the exit code is 128 + the signal.
+fn sweep_stopped_by(signal: &str, code: i32) {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    use std::sync::{Arc, Mutex};
+    use std::time::{Duration, Instant};
+
+    let dir = temp_dir(&format!("sweep-{signal}"));
+    let csv = dir.join("map.csv");
+    // 3600 points of 5 s each: a minute or more on two cores, so the signal comes mid-run.
+    let mut child = ipmc()
+        .args([
+            "sweep",
+            "--amplitude",
+            "0.5:5:60",
+            "--bias=-1:1:60",
+            "--duration",
+            "5",
+            "--out",
+        ])
+        .arg(&csv)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn sweep");
+    let stderr = Arc::new(Mutex::new(String::new()));
+    let reader = {
+        let stderr = stderr.clone();
+        let mut pipe = child.stderr.take().unwrap();
+        std::thread::spawn(move || {
+            let mut buf = [0u8; 4096];
+            while let Ok(n) = pipe.read(&mut buf) {
+                if n == 0 {
+                    break;
+                }
+                stderr
+                    .lock()
+                    .unwrap()
+                    .push_str(&String::from_utf8_lossy(&buf[..n]));
+            }
+        })
+    };
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !stderr.lock().unwrap().contains("sweeping 3600 points") {
+        assert!(Instant::now() < deadline, "the sweep did not start");
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!(
+                "the sweep ended early ({status}): {}",
+                stderr.lock().unwrap()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // A point takes some 50 ms: after 2 s some have finished, far from all 3600.
+    std::thread::sleep(Duration::from_secs(2));
+    let status = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(status.success());
+    let stopped = Instant::now();
+    let out = child.wait_with_output().expect("sweep output");
+    reader.join().unwrap();
+    assert!(stopped.elapsed() < Duration::from_secs(20), "slow to stop");
+    let err = stderr.lock().unwrap().clone();
+    assert_eq!(out.status.code(), Some(code), "{err}");
+    assert_contains(&err, "the map of those was written");
+
+    let text = std::fs::read_to_string(&csv).expect("the partial map.csv");
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("amplitude_v,bias_v,mean_speed_mps,net_speed_mps,speed_ripple_mps,heading_rate_rad_s"),
+        "the header is the first line"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.parse::<f64>().expect("a number in every cell"))
+                .collect()
+        })
+        .collect();
+    assert!(!rows.is_empty(), "some points finished before the signal");
+    assert!(
+        rows.len() < 3600,
+        "the sweep stopped early: {} rows",
+        rows.len()
+    );
+    assert!(rows
+        .iter()
+        .all(|r| r.len() == 6 && r.iter().all(|v| v.is_finite())));
+    let meta: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("map.meta.json")).expect("the sidecar"),
+    )
+    .expect("the sidecar is JSON");
+    assert_eq!(meta["rows"], rows.len());
+    assert_eq!(meta["partial"]["points_done"], rows.len());
+    assert_eq!(meta["partial"]["points_planned"], 3600);
+}
+
+#[test]
+fn sigterm_and_ctrl_c_stop_a_sweep_and_keep_the_finished_points() {
+    sweep_stopped_by("TERM", 143);
+    sweep_stopped_by("INT", 130);
+}

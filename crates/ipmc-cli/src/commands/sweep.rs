@@ -14,6 +14,7 @@ use rayon::prelude::*;
 
 use crate::progress::Progress;
 use crate::scenario;
+use crate::shutdown;
 use crate::svg::{Figure, Plot, Series};
 use crate::table::TableWriter;
 
@@ -116,6 +117,38 @@ const COLUMNS: [&str; 6] = [
     "heading_rate_rad_s",
 ];
 
+/// One grid point: an open-loop run at `V = b + a sin(2 pi f t)` and its steady numbers.
+fn run_point(
+    sc: &scenario::Scenario,
+    args: &Args,
+    a: f64,
+    b: f64,
+    duration_s: f64,
+    progress: &Progress,
+) -> anyhow::Result<Point> {
+    let input = Arc::new(InputConfig::sine(a, b, args.frequency_hz));
+    let r = sim::run(
+        &sc.model,
+        vec![],
+        &sc.file.solver,
+        input,
+        duration_s,
+        args.sample_rate_hz,
+        &mut |_| {},
+    )
+    .with_context(|| format!("the run at A = {a} V, B = {b} V failed"))?;
+    progress.inc(1);
+    let s = r.summary;
+    Ok(Point {
+        amplitude_v: a,
+        bias_v: b,
+        mean_speed_mps: s.mean_speed_mps,
+        net_speed_mps: s.net_speed_mps,
+        speed_ripple_mps: s.speed_ripple_mps,
+        heading_rate_rad_s: s.heading_rate_rad_s,
+    })
+}
+
 /// Runs `ipmc sweep`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let amplitudes = parse_range(&args.amplitude, "--amplitude")?;
@@ -152,35 +185,32 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         biases.len(),
         rayon::current_num_threads()
     );
+    // Ctrl-C or SIGTERM: the points already running finish, no new one starts, and the map
+    // of the finished points is written (the sidecar says it is partial).
+    shutdown::install();
     let progress = Progress::new(grid.len() as u64, "sweep");
-    let results: Vec<anyhow::Result<Point>> = grid
+    let results: Vec<Option<anyhow::Result<Point>>> = grid
         .par_iter()
         .map(|&(a, b)| {
-            let input = Arc::new(InputConfig::sine(a, b, args.frequency_hz));
-            let r = sim::run(
-                &sc.model,
-                vec![],
-                &sc.file.solver,
-                input,
-                duration_s,
-                args.sample_rate_hz,
-                &mut |_| {},
-            )
-            .with_context(|| format!("the run at A = {a} V, B = {b} V failed"))?;
-            progress.inc(1);
-            let s = r.summary;
-            Ok(Point {
-                amplitude_v: a,
-                bias_v: b,
-                mean_speed_mps: s.mean_speed_mps,
-                net_speed_mps: s.net_speed_mps,
-                speed_ripple_mps: s.speed_ripple_mps,
-                heading_rate_rad_s: s.heading_rate_rad_s,
-            })
+            if shutdown::requested() {
+                return None;
+            }
+            Some(run_point(&sc, &args, a, b, duration_s, &progress))
         })
         .collect();
     progress.finish();
-    let points: Vec<Point> = results.into_iter().collect::<anyhow::Result<_>>()?;
+    let planned = grid.len();
+    let points: Vec<Point> = results
+        .into_iter()
+        .flatten()
+        .collect::<anyhow::Result<_>>()?;
+    let interrupted = points.len() < planned;
+    if interrupted {
+        eprintln!(
+            "stopped after {} of {planned} points; writing the map of those",
+            points.len()
+        );
+    }
 
     println!(
         "{:>8} {:>7} {:>13} {:>12} {:>13} {:>15}",
@@ -253,6 +283,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 p.heading_rate_rad_s,
             ])?;
         }
+        if interrupted {
+            if let Some(m) = w.meta_mut() {
+                m.set(
+                    "partial",
+                    serde_json::json!({
+                        "reason": "stopped by a signal before every point ran",
+                        "points_done": points.len(),
+                        "points_planned": planned,
+                    }),
+                );
+            }
+        }
         let n = w.finish()?;
         eprintln!("wrote {n} rows to {}", path.display());
     }
@@ -320,6 +362,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         fig.save(path)?;
         eprintln!("wrote {}", path.display());
+    }
+    if interrupted {
+        return Err(anyhow::Error::new(shutdown::Interrupted).context(format!(
+            "stopped after {} of {planned} points; the map of those was written",
+            points.len()
+        )));
     }
     Ok(ExitCode::SUCCESS)
 }
