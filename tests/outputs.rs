@@ -299,8 +299,11 @@ fn sigterm_stops_a_long_run_like_ctrl_c_and_keeps_what_was_computed() {
 
 #[test]
 fn sigterm_stops_a_verb_that_saves_nothing_at_once() {
+    // `envelope --refresh` recomputes for many seconds and has nothing partial to keep.
+    let cache = temp_dir("out-envelope-cache");
     let child = ipmc()
-        .args(["bench"])
+        .args(["envelope", "--refresh"])
+        .env("IPMC_CACHE_DIR", &cache)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -316,6 +319,37 @@ fn sigterm_stops_a_verb_that_saves_nothing_at_once() {
         Some(143),
         "{}",
         String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn sigterm_stops_bench_after_the_current_run_and_prints_the_rows_measured() {
+    let mut child = ipmc()
+        .args(["bench", "--repeat", "1"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The title line comes before the first run; the signal then lands during the runs.
+    let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut title = String::new();
+    std::io::BufRead::read_line(&mut stdout, &mut title).unwrap();
+    assert_contains(&title, "ipmc bench:");
+    std::thread::sleep(Duration::from_millis(500));
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stdout, &mut rest).unwrap();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{err}");
+    assert_contains(&err, "runs; the rows above are complete");
+    assert_contains(&rest, "default accuracy target");
+    assert!(
+        !rest.contains("target: n ="),
+        "no verdict on a partial table:\n{rest}"
     );
 }
 

@@ -148,13 +148,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         settings.push((format!("rtol {rtol:e}"), solver));
     }
     let total = (settings.len() * args.elements.len() * args.repeat) as u64;
+    // Ctrl-C or SIGTERM: the run in progress finishes, and the rows measured so far are
+    // printed before the exit with 130/143.
+    crate::shutdown::install();
+    let mut done_runs = 0u64;
     let progress = Progress::new(total, "bench");
     let mut first_rtf: Option<(String, f64)> = None;
     let mut growths = Vec::new();
     // The tables go to standard output once the runs are done (the progress bar owns
     // standard error meanwhile).
     let mut lines = Vec::new();
-    for (name, solver) in &settings {
+    'settings: for (name, solver) in &settings {
         let rtol = solver.rtol;
         lines.push(format!(
             "\n{name}: rtol {rtol:.2e}, atol {:.2e}, max step {} s:",
@@ -180,6 +184,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             cfg.elements = n;
             let mut best: Option<Measured> = None;
             for _ in 0..args.repeat {
+                if crate::shutdown::requested() {
+                    break 'settings;
+                }
                 let cpu0 = thread_cpu_time();
                 let start = Instant::now();
                 let run = sim::run(
@@ -206,6 +213,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     best = Some(m);
                 }
                 progress.inc(1);
+                done_runs += 1;
             }
             let m = best.expect("at least one run");
             let cost = m.cost_s();
@@ -245,6 +253,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     for line in &lines {
         println!("{line}");
     }
+    if crate::shutdown::requested() {
+        return Err(anyhow::Error::new(crate::shutdown::Interrupted).context(format!(
+            "stopped after {done_runs} of {total} runs; the rows above are complete (best of {} runs each)",
+            args.repeat
+        )));
+    }
     // The targets, stated against what was measured.
     println!();
     if let Some((name, rtf)) = first_rtf {
@@ -278,6 +292,7 @@ fn run_work_precision(args: &Args, base: &scenario::Scenario) -> anyhow::Result<
         args.duration,
         args.elements
     );
+    crate::shutdown::install();
     let rows = work_precision::measure(base, &args.elements, args.duration, &settings)?;
     for line in work_precision::table(&rows, args.duration) {
         println!("{line}");
@@ -322,6 +337,15 @@ fn run_work_precision(args: &Args, base: &scenario::Scenario) -> anyhow::Result<
         )
         .save(path)?;
         eprintln!("wrote {}", path.display());
+    }
+    if crate::shutdown::requested() {
+        return Err(
+            anyhow::Error::new(crate::shutdown::Interrupted).context(format!(
+                "stopped after {} of {} settings; the rows above are complete",
+                rows.len(),
+                args.elements.len() * settings.len()
+            )),
+        );
     }
     if !args.no_problems {
         println!("\nreference problems (solver::test_problems; error at the end in tolerances):");

@@ -174,7 +174,8 @@ fn timed_run(
     Ok((run, cpu))
 }
 
-/// Runs every setting for every element count against its reference.
+/// Runs every setting for every element count against its reference; after Ctrl-C or
+/// SIGTERM no new run starts and the rows measured so far are returned.
 pub fn measure(
     sc: &Scenario,
     elements: &[usize],
@@ -186,13 +187,19 @@ pub fn measure(
         "work-precision",
     );
     let mut rows = Vec::new();
-    for &n in elements {
+    'elements: for &n in elements {
+        if crate::shutdown::requested() {
+            break;
+        }
         let mut cfg = sc.model.clone();
         cfg.elements = n;
         let (reference, _) = timed_run(&cfg, sc, &reference_solver(), duration_s)
             .map_err(|e| anyhow::anyhow!("n = {n}, reference run: {e}"))?;
         progress.inc(1);
         for s in settings {
+            if crate::shutdown::requested() {
+                break 'elements;
+            }
             let (run, cpu) = timed_run(&cfg, sc, &s.solver, duration_s)
                 .map_err(|e| anyhow::anyhow!("n = {n}, {}: {e}", s.label))?;
             progress.inc(1);
