@@ -535,7 +535,10 @@ fn help_wraps_at_the_terminal_width() {
 }
 
 /// Every example line of every verb's `--help` that reads a file reads one the repository
-/// ships; the examples that write nothing long run as written.
+/// ships; the examples that write nothing long run as written. The diagnose examples run
+/// with the candidate list cut to the effect in `examples/tank.csv` (seconds instead of half
+/// a minute each); the `--baseline`, `--isolability` and `--validate` ones, a minute or
+/// more each, are only checked for their files.
 #[test]
 fn help_examples_run_as_written() {
     let root = repo_root();
@@ -546,6 +549,7 @@ fn help_examples_run_as_written() {
         &["identify", "drag"],
         &["identify", "hydro"],
         &["plan"],
+        &["diagnose"],
     ];
     let dir = temp_dir("out-examples");
     let mut ran = 0;
@@ -588,9 +592,16 @@ fn help_examples_run_as_written() {
                     );
                 }
             }
-            let long = args
-                .iter()
-                .any(|a| a == "--validate" || a == "--track" || a == "--bench");
+            let long = args.iter().any(|a| {
+                [
+                    "--validate",
+                    "--track",
+                    "--bench",
+                    "--baseline",
+                    "--isolability",
+                ]
+                .contains(&a.as_str())
+            });
             if long {
                 continue;
             }
@@ -606,6 +617,27 @@ fn help_examples_run_as_written() {
             }
             if verb[0] == "simulate" && !args.iter().any(|a| a == "--duration") {
                 cmd.args(["--duration", "2"]);
+            }
+            if args[0] == "diagnose" {
+                // The shortest variant: the one candidate that explains the record.
+                let mut shortened = ipmc();
+                shortened.current_dir(&dir);
+                let mut k = 0;
+                while k < args.len() {
+                    if args[k] == "--candidates" {
+                        k += 2;
+                        continue;
+                    }
+                    let p = root.join(&args[k]);
+                    shortened.arg(if p.is_file() {
+                        p.into_os_string()
+                    } else {
+                        args[k].clone().into()
+                    });
+                    k += 1;
+                }
+                shortened.args(["--candidates", "tether_drag", "--quiet"]);
+                cmd = shortened;
             }
             let out = cmd.output().unwrap();
             assert!(

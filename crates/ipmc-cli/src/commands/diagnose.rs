@@ -28,14 +28,14 @@ use crate::progress::Progress;
 /// Options of `ipmc diagnose`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
-  ipmc simulate run.yaml --measure camera:fps=3,noise_mm=0.5,offset_s=0.2 --measure-out tank.csv
-  ipmc diagnose --scenario scenarios/vehicle-4v.yaml --real tank.csv --html report.html --json report.json
-  ipmc diagnose --scenario s.yaml --real tank.csv --effect-param wall_effect.offset_m=0.12
-  ipmc diagnose --scenario s.yaml --real tank.csv --candidates yaw_damping,tether_drag,wall_effect
-  ipmc diagnose --scenario s.yaml --baseline monday.csv --real tuesday.csv   # what changed
+  ipmc simulate scenarios/vehicle-4v.yaml --effect tether_drag --measure camera:fps=3,noise_mm=0.5,offset_s=0.2,seed=4 --measure-out tank.csv   # = examples/tank.csv
+  ipmc diagnose --scenario scenarios/vehicle-4v.yaml --real examples/tank.csv --html report.html --json report.json
+  ipmc diagnose --scenario scenarios/vehicle-4v.yaml --real examples/tank.csv --effect-param wall_effect.offset_m=0.12
+  ipmc diagnose --scenario scenarios/vehicle-4v.yaml --real examples/tank.csv --candidates yaw_damping,tether_drag,wall_effect
+  ipmc diagnose --scenario scenarios/vehicle-4v.yaml --baseline examples/monday.csv --real examples/tank.csv   # what changed
   nice -n 10 ipmc diagnose --validate       # the randomized validation -> docs/diagnose-validation.md (--quick: a quarter)
   ipmc diagnose --isolability scenarios/vehicle-4v.yaml --strength 0.5 --svg iso.svg --json iso.json
-  ipmc diagnose --isolability s.yaml --camera camera:fps=2,noise_mm=1 --group moment_gain,relaxation_time
+  ipmc diagnose --isolability scenarios/vehicle-4v.yaml --camera camera:fps=2,noise_mm=1 --group moment_gain,relaxation_time
 
 The record is a CSV with `t_s` and any of x_m, y_m, heading_rad, speed_mps, mean_speed_mps,
 tip_x_m, tip_y_m, current_a, force_n, voltage_v; empty cells are missing values, `#` lines
