@@ -60,8 +60,14 @@ impl Emulator {
         }
     }
 
-    /// Waits for the emulator to exit by itself (its --duration) and returns its stdout.
+    /// Stops the emulator as a terminal's `kill` would (SIGTERM: it finishes its logs and
+    /// prints its summary) and returns its stdout. The tests stop it once `drive` is done
+    /// rather than giving it a `--duration`: on a loaded machine a fixed lifetime can end
+    /// before a late-starting drive does, which reads as a lost port.
     fn finish(mut self) -> String {
+        let _ = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status();
         let deadline = Instant::now() + Duration::from_secs(20);
         loop {
             if let Some(status) = self.child.try_wait().expect("wait emulator") {
@@ -244,8 +250,6 @@ fn drive_against_emulate_moves_the_vehicle_at_the_speed_of_the_amplitude() {
             &format!("127.0.0.1:{pose_port}"),
             "--pose-noise",
             "0.0001",
-            "--duration",
-            "7",
             "--out",
             "vehicle.csv",
         ],
@@ -358,8 +362,6 @@ fn one_percent_corrupted_bytes_and_dropped_frames_still_complete() {
             "0.05",
             "--seed",
             "3",
-            "--duration",
-            "6",
         ],
     );
     let scen = scenario(&dir, 3.0, 0.0, 4.0);
@@ -440,8 +442,6 @@ fn a_stalled_pose_stream_ends_in_pose_timeout_and_a_stopped_vehicle() {
             &format!("127.0.0.1:{pose_port}"),
             "--pose-stall-after",
             "2.0",
-            "--duration",
-            "5",
             "--out",
             "vehicle.csv",
         ],
@@ -455,6 +455,8 @@ fn a_stalled_pose_stream_ends_in_pose_timeout_and_a_stopped_vehicle() {
     assert_contains(&text, "pose source silent for");
     assert_contains(&text, "(pose_timeout)");
     assert_contains(&text, "stop acknowledged");
+    // The emulator's 20 Hz vehicle log must run on past the acknowledged Stop to show it.
+    std::thread::sleep(Duration::from_secs(1));
     emu.finish();
     // The vehicle was stopped by the Stop command (state 0), not by its watchdog (state 2).
     let table = ipmc_table(&dir.join("vehicle.csv"));
@@ -664,7 +666,7 @@ fn a_replayed_pose_file_is_followed_and_its_end_stops_the_vehicle() {
         poses.push_str(&format!("{t},{},0.0,0.0\n", 0.005 * (t - 10.0)));
     }
     std::fs::write(dir.join("poses.csv"), poses).unwrap();
-    let emu = Emulator::start(&dir, &["--duration", "6"]);
+    let emu = Emulator::start(&dir, &[]);
     let scen = scenario(&dir, 3.0, 0.0, 30.0);
     let out = run(
         ipmc()
