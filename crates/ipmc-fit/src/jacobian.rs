@@ -48,6 +48,180 @@ where
     residual(x_buf, out).map_err(Into::into)
 }
 
+/// How the minimization evaluates residuals: at one point, and at all the
+/// finite-difference points of a Jacobian (one after the other for an `FnMut` closure,
+/// column by column on the rayon pool for a `Fn + Sync` one).
+pub(crate) trait Residuals {
+    /// The residuals at internal coordinates `p` into `out`.
+    fn eval(
+        &mut self,
+        params: &[Param],
+        p: &[f64],
+        x_buf: &mut [f64],
+        out: &mut [f64],
+    ) -> Result<(), BoxedError>;
+
+    /// The finite-difference Jacobian at `p` (where `r0 = r(p)`) and the number of
+    /// residual evaluations spent.
+    fn jacobian(
+        &mut self,
+        params: &[Param],
+        p: &[f64],
+        r0: &[f64],
+        scheme: Difference,
+        relative_step: f64,
+    ) -> Result<(DMat, usize), FitError>;
+}
+
+/// An `FnMut` residual closure, evaluated on the calling thread.
+pub(crate) struct Serial<'a, F>(pub &'a mut F);
+
+/// A `Fn + Sync` residual closure: the Jacobian's columns are evaluated in parallel.
+pub(crate) struct Parallel<'a, F>(pub &'a F);
+
+impl<E, F> Residuals for Serial<'_, F>
+where
+    E: Into<BoxedError>,
+    F: FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+{
+    fn eval(
+        &mut self,
+        params: &[Param],
+        p: &[f64],
+        x_buf: &mut [f64],
+        out: &mut [f64],
+    ) -> Result<(), BoxedError> {
+        eval_internal(params, p, x_buf, out, self.0)
+    }
+
+    fn jacobian(
+        &mut self,
+        params: &[Param],
+        p: &[f64],
+        r0: &[f64],
+        scheme: Difference,
+        relative_step: f64,
+    ) -> Result<(DMat, usize), FitError> {
+        jacobian(params, p, r0, scheme, relative_step, self.0)
+    }
+}
+
+impl<E, F> Residuals for Parallel<'_, F>
+where
+    E: Into<BoxedError>,
+    F: Fn(&[f64], &mut [f64]) -> Result<(), E> + Sync,
+{
+    fn eval(
+        &mut self,
+        params: &[Param],
+        p: &[f64],
+        x_buf: &mut [f64],
+        out: &mut [f64],
+    ) -> Result<(), BoxedError> {
+        eval_internal(params, p, x_buf, out, &mut &*self.0)
+    }
+
+    fn jacobian(
+        &mut self,
+        params: &[Param],
+        p: &[f64],
+        r0: &[f64],
+        scheme: Difference,
+        relative_step: f64,
+    ) -> Result<(DMat, usize), FitError> {
+        use rayon::prelude::*;
+        let (m, n) = (r0.len(), p.len());
+        let residual = self.0;
+        // Columns are independent; each worker owns its buffers. The collected order is
+        // the column order, so the Jacobian (and the first error reported) is the one the
+        // serial loop computes, bit for bit.
+        let columns: Vec<Result<(Vec<f64>, usize), FitError>> = (0..n)
+            .into_par_iter()
+            .map(|j| {
+                let mut x_buf = vec![0.0; n];
+                let mut col = vec![0.0; m];
+                let mut eval = |pt: &[f64], out: &mut [f64]| {
+                    eval_internal(params, pt, &mut x_buf, out, &mut &*residual)
+                };
+                let evals = difference_column(
+                    params,
+                    p,
+                    r0,
+                    j,
+                    scheme,
+                    relative_step,
+                    &mut eval,
+                    &mut col,
+                )?;
+                Ok((col, evals))
+            })
+            .collect();
+        let mut jac = DMat::zeros(m, n);
+        let mut evals = 0;
+        for (j, c) in columns.into_iter().enumerate() {
+            let (col, ev) = c?;
+            jac.column_mut(j).copy_from_slice(&col);
+            evals += ev;
+        }
+        Ok((jac, evals))
+    }
+}
+
+/// The closure's failure at internal coordinates `pt`, with the physical values named.
+fn residual_error(params: &[Param], pt: &[f64], source: BoxedError) -> FitError {
+    let names: Vec<String> = params.iter().map(|s| s.name.clone()).collect();
+    let x: Vec<f64> = pt
+        .iter()
+        .zip(params)
+        .map(|(q, s)| s.to_external(*q))
+        .collect();
+    FitError::Residual {
+        params: format_params(&names, &x),
+        source,
+    }
+}
+
+/// Column `j` of the finite-difference Jacobian at `p` into `col`; `eval(pt, out)`
+/// writes the residuals at internal coordinates `pt`. Returns the evaluations spent.
+#[allow(clippy::too_many_arguments)]
+fn difference_column(
+    params: &[Param],
+    p: &[f64],
+    r0: &[f64],
+    j: usize,
+    scheme: Difference,
+    relative_step: f64,
+    eval: &mut impl FnMut(&[f64], &mut [f64]) -> Result<(), BoxedError>,
+    col: &mut [f64],
+) -> Result<usize, FitError> {
+    let m = r0.len();
+    let mut pt = p.to_vec();
+    let mut rp = vec![0.0; m];
+    let h = relative_step * p[j].abs().max(params[j].internal_scale());
+    pt[j] = p[j] + h;
+    // The step actually taken, after rounding, gives the most accurate quotient.
+    let hp = pt[j] - p[j];
+    eval(&pt, &mut rp).map_err(|e| residual_error(params, &pt, e))?;
+    match scheme {
+        Difference::Forward => {
+            for i in 0..m {
+                col[i] = (rp[i] - r0[i]) / hp;
+            }
+            Ok(1)
+        }
+        Difference::Central => {
+            let mut rm = vec![0.0; m];
+            pt[j] = p[j] - h;
+            let hm = p[j] - pt[j];
+            eval(&pt, &mut rm).map_err(|e| residual_error(params, &pt, e))?;
+            for i in 0..m {
+                col[i] = (rp[i] - rm[i]) / (hp + hm);
+            }
+            Ok(2)
+        }
+    }
+}
+
 /// Finite-difference Jacobian `J[i][j] = d r_i / d p_j` at `p`, where `r0 = r(p)`.
 /// Returns the Jacobian and the number of residual evaluations spent.
 pub(crate) fn jacobian<E, F>(
@@ -66,47 +240,13 @@ where
     let n = p.len();
     let mut jac = DMat::zeros(m, n);
     let mut x_buf = vec![0.0; n];
-    let mut rp = vec![0.0; m];
-    let mut rm = vec![0.0; m];
-    let mut pt = p.to_vec();
     let mut evals = 0;
-    let names: Vec<String> = params.iter().map(|s| s.name.clone()).collect();
-    let fail = |pt: &[f64], source: BoxedError| {
-        let x: Vec<f64> = pt
-            .iter()
-            .zip(params)
-            .map(|(q, s)| s.to_external(*q))
-            .collect();
-        FitError::Residual {
-            params: format_params(&names, &x),
-            source,
-        }
-    };
+    let mut eval =
+        |pt: &[f64], out: &mut [f64]| eval_internal(params, pt, &mut x_buf, out, residual);
     for j in 0..n {
-        let h = relative_step * p[j].abs().max(params[j].internal_scale());
-        pt[j] = p[j] + h;
-        // The step actually taken, after rounding, gives the most accurate quotient.
-        let hp = pt[j] - p[j];
-        eval_internal(params, &pt, &mut x_buf, &mut rp, residual).map_err(|e| fail(&pt, e))?;
-        evals += 1;
-        match scheme {
-            Difference::Forward => {
-                for i in 0..m {
-                    jac[(i, j)] = (rp[i] - r0[i]) / hp;
-                }
-            }
-            Difference::Central => {
-                pt[j] = p[j] - h;
-                let hm = p[j] - pt[j];
-                eval_internal(params, &pt, &mut x_buf, &mut rm, residual)
-                    .map_err(|e| fail(&pt, e))?;
-                evals += 1;
-                for i in 0..m {
-                    jac[(i, j)] = (rp[i] - rm[i]) / (hp + hm);
-                }
-            }
-        }
-        pt[j] = p[j];
+        // Column-major storage: column j is contiguous.
+        let col = &mut jac.as_mut_slice()[j * m..(j + 1) * m];
+        evals += difference_column(params, p, r0, j, scheme, relative_step, &mut eval, col)?;
     }
     Ok((jac, evals))
 }

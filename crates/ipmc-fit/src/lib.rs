@@ -12,6 +12,9 @@
 //! Nielsen's update with Moré's scaling. The [`FitReport`] carries the values, standard
 //! errors and covariance `s^2 (J^T J)^-1` with `s^2 = SSR/(n - k)`, confidence intervals
 //! (Student's t), AIC/BIC, the condition number and warnings.
+//! [`levenberg_marquardt_par`] takes a `Fn + Sync` closure and evaluates the columns
+//! of each finite-difference Jacobian in parallel (rayon), with the serial result bit
+//! for bit; use it when one residual evaluation is a simulation.
 //! [`multi_start`] runs several starts (see [`grid_starts`]) and keeps the best. The
 //! `_with` variants take [`OnUnidentifiable::Hold`] to report parameters the data cannot
 //! determine (NaN standard errors, a warning) instead of failing. Build [`LmOptions`]
@@ -51,7 +54,8 @@ pub use error::{BoxedError, FitError};
 pub use jacobian::Difference;
 pub use linear::{linear_least_squares, poly_eval, polyfit, LinearFit, PolyFit};
 pub use lm::{
-    levenberg_marquardt, levenberg_marquardt_with, LmOptions, OnUnidentifiable, Termination,
+    levenberg_marquardt, levenberg_marquardt_par, levenberg_marquardt_par_with,
+    levenberg_marquardt_with, LmOptions, OnUnidentifiable, Termination,
 };
 pub use multistart::{grid_starts, multi_start, multi_start_with, MultiStartReport, StartOutcome};
 pub use param::{Bound, Param};
@@ -59,5 +63,7 @@ pub use report::{FitReport, SINGULAR_RCOND, WARN_CONDITION};
 pub use special::{f_survival, incomplete_beta, ln_gamma, student_t_cdf, student_t_quantile};
 pub use stats::{aic, bic, f_test_nested, fit_percent, FTest};
 
+#[cfg(test)]
+mod par_tests;
 #[cfg(test)]
 mod tests;

@@ -13,7 +13,7 @@
 use nalgebra::Cholesky;
 
 use super::error::{format_params, BoxedError, FitError};
-use super::jacobian::{eval_internal, jacobian, Difference};
+use super::jacobian::{Difference, Parallel, Residuals, Serial};
 use super::param::Param;
 use super::report::{analyze, FitReport};
 use crate::{DMat, DVec};
@@ -170,7 +170,48 @@ where
     analyze(params, min, on_unidentifiable == OnUnidentifiable::Hold)
 }
 
-/// The Levenberg-Marquardt iteration itself (see the module documentation).
+/// [`levenberg_marquardt`] with the finite-difference Jacobian evaluated in parallel on
+/// the rayon pool: the residual closure must be `Fn + Sync` (keep caches behind a
+/// `Mutex`, not a `RefCell`). The `k` columns (`2k` evaluations with central differences)
+/// of each Jacobian run concurrently; the trial points of the damping loop stay serial.
+/// The result is the serial one, bit for bit, whatever the thread count
+/// (`RAYON_NUM_THREADS`).
+pub fn levenberg_marquardt_par<E, F>(
+    params: &[Param],
+    n_residuals: usize,
+    options: &LmOptions,
+    residual: F,
+) -> Result<FitReport, FitError>
+where
+    E: Into<BoxedError>,
+    F: Fn(&[f64], &mut [f64]) -> Result<(), E> + Sync,
+{
+    levenberg_marquardt_par_with(
+        params,
+        n_residuals,
+        options,
+        OnUnidentifiable::Fail,
+        residual,
+    )
+}
+
+/// [`levenberg_marquardt_par`] with a choice of what to do with unidentifiable parameters.
+pub fn levenberg_marquardt_par_with<E, F>(
+    params: &[Param],
+    n_residuals: usize,
+    options: &LmOptions,
+    on_unidentifiable: OnUnidentifiable,
+    residual: F,
+) -> Result<FitReport, FitError>
+where
+    E: Into<BoxedError>,
+    F: Fn(&[f64], &mut [f64]) -> Result<(), E> + Sync,
+{
+    let min = minimize_with(params, n_residuals, options, &mut Parallel(&residual))?;
+    analyze(params, min, on_unidentifiable == OnUnidentifiable::Hold)
+}
+
+/// The Levenberg-Marquardt iteration on an `FnMut` closure.
 pub(crate) fn minimize<E, F>(
     params: &[Param],
     m: usize,
@@ -181,6 +222,16 @@ where
     E: Into<BoxedError>,
     F: FnMut(&[f64], &mut [f64]) -> Result<(), E>,
 {
+    minimize_with(params, m, options, &mut Serial(residual))
+}
+
+/// The Levenberg-Marquardt iteration itself (see the module documentation).
+fn minimize_with(
+    params: &[Param],
+    m: usize,
+    options: &LmOptions,
+    residual: &mut impl Residuals,
+) -> Result<Minimum, FitError> {
     let n = params.len();
     if n == 0 {
         return Err(FitError::InvalidSetup("no parameters to fit".into()));
@@ -208,12 +259,12 @@ where
 
     let mut x_buf = vec![0.0; n];
     let mut r = vec![0.0; m];
-    eval_internal(params, &p, &mut x_buf, &mut r, residual).map_err(|source| {
-        FitError::Residual {
+    residual
+        .eval(params, &p, &mut x_buf, &mut r)
+        .map_err(|source| FitError::Residual {
             params: format_params(&names, &external(&p)),
             source,
-        }
-    })?;
+        })?;
     if let Some((index, value)) = r.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(FitError::NonFiniteResidual {
             index,
@@ -223,7 +274,7 @@ where
     }
     let mut evaluations = 1;
     let mut cost = 0.5 * dot(&r, &r);
-    let (mut jac, ev) = jacobian(params, &p, &r, options.difference, step, residual)?;
+    let (mut jac, ev) = residual.jacobian(params, &p, &r, options.difference, step)?;
     evaluations += ev;
 
     let mut diag_scale = vec![0.0_f64; n];
@@ -292,7 +343,7 @@ where
                 break;
             }
             let p_trial: Vec<f64> = p.iter().zip(h.iter()).map(|(a, b)| a + b).collect();
-            let trial = eval_internal(params, &p_trial, &mut x_buf, &mut r_trial, residual);
+            let trial = residual.eval(params, &p_trial, &mut x_buf, &mut r_trial);
             evaluations += 1;
             let cost_trial = match trial {
                 Ok(()) if r_trial.iter().all(|v| v.is_finite()) => 0.5 * dot(&r_trial, &r_trial),
@@ -336,7 +387,7 @@ where
                 cost = cost_trial;
                 mu *= (1.0_f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3));
                 nu = 2.0;
-                let (j, ev) = jacobian(params, &p, &r, options.difference, step, residual)?;
+                let (j, ev) = residual.jacobian(params, &p, &r, options.difference, step)?;
                 jac = j;
                 evaluations += ev;
                 if actual <= options.ftol * old_cost {
