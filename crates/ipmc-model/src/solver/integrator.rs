@@ -98,6 +98,7 @@ impl Integrator {
         let scheme = match options.method {
             Method::Rosenbrock => rosenbrock(RosenbrockTableau::rodas5p()),
             Method::Ros34pw2 => rosenbrock(RosenbrockTableau::ros34pw2()),
+            Method::Rodas4 => rosenbrock(RosenbrockTableau::rodas4()),
             Method::Dopri5 => Scheme::Dopri5(Dopri5::new(dim)),
         };
         let k = match &scheme {
@@ -124,7 +125,7 @@ impl Integrator {
             // `controller`); ROS34PW2 and Dormand-Prince keep the PI controller they were
             // measured with.
             controller: match options.method {
-                Method::Rosenbrock => PiController::predictive(k),
+                Method::Rosenbrock | Method::Rodas4 => PiController::predictive(k),
                 Method::Ros34pw2 | Method::Dopri5 => PiController::new(k),
             },
             scheme,

@@ -31,6 +31,11 @@ pub enum Method {
     /// than `rosenbrock` on the fin at rtol 1e-6 (its error estimate is only second order),
     /// but the safer choice when the Jacobian is very inaccurate or changes quickly.
     Ros34pw2,
+    /// Rodas4 (Hairer & Wanner, the code RODAS): a six-stage, fourth-order, L-stable,
+    /// stiffly accurate Rosenbrock method with a third-order error estimate. Two stages
+    /// fewer than `rosenbrock` per step; measured against it on the fin in
+    /// `docs/solver.md` ("Work-precision").
+    Rodas4,
     /// Dormand-Prince 5(4) with its fourth-order dense output: explicit, for non-stiff
     /// problems and for cross-checking the Rosenbrock results. Its step is limited by the
     /// stability of the highest beam mode (about 3.3 / omega_top).
@@ -49,7 +54,7 @@ pub enum Method {
 /// the other two picks of the default target.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SolverOptions {
-    /// Integration scheme, `rosenbrock` (Rodas5P), `ros34pw2` or `dopri5`. Default
+    /// Integration scheme, `rosenbrock` (Rodas5P), `ros34pw2`, `rodas4` or `dopri5`. Default
     /// `rosenbrock`.
     pub method: Method,
     /// The accuracy target the tolerances were picked for; `None` when they were all given

@@ -1,4 +1,4 @@
-//! Coefficients of the two Rosenbrock schemes, in the transformed form of Hairer & Wanner.
+//! Coefficients of the Rosenbrock schemes, in the transformed form of Hairer & Wanner.
 //!
 //! A Rosenbrock step with `s` stages and a matrix `W ~ df/dy` solves, for `i = 1..s`,
 //!
@@ -22,6 +22,12 @@
 //!   L. Angermann, "New Rosenbrock W-methods of order 3 for partial differential algebraic
 //!   equations of index 1", BIT Numerical Mathematics 45 (2005) 761-787, transformed here
 //!   with `a = alpha Gamma^-1`, `C = diag(1/gamma) - Gamma^-1`, `m = b Gamma^-1`.
+//! - **Rodas4** (Hairer & Wanner): six stages, order 4 with an embedded order-3 solution,
+//!   stiffly accurate and L-stable, `gamma = 1/4`. The coefficients of the code RODAS
+//!   (`rodas.f`, `METH = 1`) in the transformed form, from E. Hairer, G. Wanner, Solving
+//!   ODEs II, 2nd ed., sec VI.4 (Table 4.1's method "RODAS"): stage 6 sits at
+//!   `Y5 + u5`, the solution is `Y6 + u6`, the error estimate `u6`. Two fewer stages
+//!   than Rodas5P, for loose tolerances (measured on the fin in `docs/solver.md`).
 
 /// Largest number of stages of the tableaus stored here.
 pub(crate) const MAX_STAGES: usize = 8;
@@ -161,6 +167,81 @@ impl RosenbrockTableau {
             order: 5,
             embedded_order: 4,
             w_order: 2,
+        }
+    }
+
+    /// Rodas4 (Hairer & Wanner, code RODAS), transformed coefficients as published.
+    pub(crate) fn rodas4() -> Self {
+        let mut a = [[0.0; MAX_STAGES]; MAX_STAGES];
+        let rows_a: [&[f64]; 4] = [
+            &[1.544],
+            &[0.9466785280815826, 0.2557011698983284],
+            &[3.314825187068521, 2.896124015972201, 0.9986419139977817],
+            &[
+                1.221224509226641,
+                6.019134481288629,
+                12.53708332932087,
+                -0.687886036105895,
+            ],
+        ];
+        for (i, r) in rows_a.iter().enumerate() {
+            a[i + 1][..r.len()].copy_from_slice(r);
+        }
+        // Stage 6 at Y5 + u5; the solution is Y6 + u6, so the error estimate is u6.
+        a[5] = a[4];
+        a[5][4] = 1.0;
+        let mut c = [[0.0; MAX_STAGES]; MAX_STAGES];
+        let rows_c: [&[f64]; 5] = [
+            &[-5.6688],
+            &[-2.430093356833875, -0.2063599157091915],
+            &[-0.1073529058151375, -9.594562251023355, -20.47028614809616],
+            &[
+                7.496443313967647,
+                -10.24680431464352,
+                -33.99990352819905,
+                11.7089089320616,
+            ],
+            &[
+                8.083246795921522,
+                -7.981132988064893,
+                -31.52159432874371,
+                16.31930543123136,
+                -6.058818238834054,
+            ],
+        ];
+        for (i, r) in rows_c.iter().enumerate() {
+            c[i + 1][..r.len()].copy_from_slice(r);
+        }
+        let alpha = [0.0, 0.386, 0.21, 0.63, 1.0, 1.0, 0.0, 0.0];
+        let gamma_sum = [
+            0.25,
+            -0.1043,
+            0.1035,
+            -0.03620000000000023,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ];
+        let mut m = a[5];
+        m[5] = 1.0;
+        let mut e = [0.0; MAX_STAGES];
+        e[5] = 1.0;
+        Self {
+            name: "Rodas4",
+            stages: 6,
+            gamma: 0.25,
+            a,
+            c,
+            alpha,
+            gamma_sum,
+            m,
+            e,
+            order: 4,
+            embedded_order: 3,
+            // Not a W-method: with an inexact W it drops to low order, so `f_t` is
+            // refreshed at every step as for Rodas5P.
+            w_order: 1,
         }
     }
 
@@ -324,7 +405,11 @@ mod tests {
 
     #[test]
     fn both_schemes_are_l_stable_and_rodas5p_estimate_too() {
-        for t in [RosenbrockTableau::rodas5p(), RosenbrockTableau::ros34pw2()] {
+        for t in [
+            RosenbrockTableau::rodas5p(),
+            RosenbrockTableau::ros34pw2(),
+            RosenbrockTableau::rodas4(),
+        ] {
             // Consistency: a tiny step reproduces exp(z).
             let (r, rh) = stability(&t, -1e-3);
             assert!((r - (-1e-3_f64).exp()).abs() < 1e-12, "{}: R", t.name);
@@ -338,12 +423,31 @@ mod tests {
                 assert!(r.abs() <= 1.0 + 1e-12, "{}: |R({z})| = {}", t.name, r.abs());
             }
             match t.name {
-                "Rodas5P" => assert!(rh.abs() < 1e-9, "Rodas5P: R_hat(-inf) = {rh}"),
+                "Rodas5P" | "Rodas4" => {
+                    assert!(rh.abs() < 1e-9, "{}: R_hat(-inf) = {rh}", t.name)
+                }
                 _ => assert!(
                     (rh.abs() - 0.48).abs() < 0.01,
                     "ROS34PW2: R_hat(-inf) = {rh}"
                 ),
             }
+        }
+    }
+
+    #[test]
+    fn rodas4_is_stiffly_accurate_and_of_order_4() {
+        let t = RosenbrockTableau::rodas4();
+        // y_new = Y6 + u6 and the embedded solution is Y6.
+        for j in 0..5 {
+            assert_eq!(t.m[j], t.a[5][j]);
+        }
+        assert_eq!(t.m[5], 1.0);
+        assert_eq!(t.gamma_sum[0], t.gamma);
+        // exp(z) - R(z) = O(z^5): R(z) matches the Taylor series to z^4 (and R_hat to z^3).
+        for z in [-1e-2_f64, 1e-2] {
+            let (r, rh) = stability(&t, z);
+            assert!((r - z.exp()).abs() < 3.0 * z.abs().powi(5), "R({z})");
+            assert!((rh - z.exp()).abs() < 3.0 * z.abs().powi(4), "R_hat({z})");
         }
     }
 

@@ -831,6 +831,7 @@ fn method_name(m: Method) -> &'static str {
     match m {
         Method::Rosenbrock => "rodas5p",
         Method::Ros34pw2 => "ros34pw2",
+        Method::Rodas4 => "rodas4",
         Method::Dopri5 => "dopri5",
     }
 }
@@ -883,7 +884,12 @@ pub fn bench_report() -> String {
         "wall ms",
         "x real"
     );
-    let methods = [Method::Rosenbrock, Method::Ros34pw2, Method::Dopri5];
+    let methods = [
+        Method::Rosenbrock,
+        Method::Rodas4,
+        Method::Ros34pw2,
+        Method::Dopri5,
+    ];
     let mut rosenbrock_rhs = Vec::new();
     for elements in [2, 3, 4, 6] {
         for method in methods {

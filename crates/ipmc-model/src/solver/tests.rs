@@ -82,6 +82,7 @@ fn convergence_orders_under_step_halving() {
         (Method::Rosenbrock, 1000, 1.8..3.0),
         (Method::Ros34pw2, 1, 2.8..3.6),
         (Method::Ros34pw2, 1000, 2.8..3.8),
+        (Method::Rodas4, 1, 3.6..5.0),
         (Method::Dopri5, 1, 4.6..6.0),
     ];
     for (method, age, range) in cases {

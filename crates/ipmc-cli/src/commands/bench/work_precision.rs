@@ -133,9 +133,14 @@ pub fn settings() -> Vec<Setting> {
     for rtol in CALIBRATION_RTOLS {
         out.push(tolerance_row(Method::Rosenbrock, rtol, max_step));
     }
-    let schemes: [(Method, &[f64], &[f64]); 3] = [
+    let schemes: [(Method, &[f64], &[f64]); 4] = [
         (Method::Rosenbrock, &[1e-2, 1e-3, 1e-4, 1e-6], &[0.01]),
         (Method::Ros34pw2, &[1e-2, 1e-3, 1e-4], &[max_step, 0.01]),
+        (
+            Method::Rodas4,
+            &[3e-3, 1e-3, 6e-4, 3e-4, 1e-4, 3e-5, 1e-5],
+            &[max_step],
+        ),
         (Method::Dopri5, &[1e-3, 1e-5], &[max_step]),
     ];
     for (method, rtols, steps) in schemes {
@@ -213,6 +218,7 @@ fn method_name(m: Method) -> &'static str {
     match m {
         Method::Rosenbrock => "rodas5p",
         Method::Ros34pw2 => "ros34pw2",
+        Method::Rodas4 => "rodas4",
         Method::Dopri5 => "dopri5",
     }
 }
