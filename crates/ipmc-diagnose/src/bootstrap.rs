@@ -20,6 +20,27 @@ pub struct Bootstrap {
     pub mean_ssr: Vec<f64>,
     /// Standard deviation of `SSR_c - SSR_best` over the resamples (best = lowest mean).
     pub sd_difference_to_best: Vec<f64>,
+    /// The resampled held-out SSR, per candidate and resample (for pairwise spreads).
+    draws: Vec<Vec<f64>>,
+}
+
+impl Bootstrap {
+    /// Standard deviation of `SSR_a - SSR_b` over the resamples: how much the held-out
+    /// comparison of two candidates moves with the data. Two fits whose difference is
+    /// within a couple of these are not told apart by the record.
+    pub fn sd_between(&self, a: usize, b: usize) -> f64 {
+        let (Some(da), Some(db)) = (self.draws.get(a), self.draws.get(b)) else {
+            return f64::NAN;
+        };
+        sd_of_difference(da, db)
+    }
+}
+
+fn sd_of_difference(a: &[f64], b: &[f64]) -> f64 {
+    let r = a.len().max(1) as f64;
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    let m = d.iter().sum::<f64>() / r;
+    (d.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / r).sqrt()
 }
 
 /// Resamples `block_sums[c][b]` (the held-out normalized sum of squares of candidate `c`
@@ -63,21 +84,14 @@ pub fn bootstrap(block_sums: &[Vec<Option<f64>>], resamples: usize, seed: u64) -
         .min_by(|&a, &b| mean_ssr[a].total_cmp(&mean_ssr[b]))
         .unwrap_or(0);
     let sd_difference_to_best = (0..nc)
-        .map(|c| {
-            let d: Vec<f64> = draws[c]
-                .iter()
-                .zip(&draws[best_c])
-                .map(|(a, b)| a - b)
-                .collect();
-            let m = d.iter().sum::<f64>() / r;
-            (d.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / r).sqrt()
-        })
+        .map(|c| sd_of_difference(&draws[c], &draws[best_c]))
         .collect();
     Bootstrap {
         p_no_improvement: no_improve.iter().map(|&k| k as f64 / r).collect(),
         p_best: best.iter().map(|&k| k as f64 / r).collect(),
         mean_ssr,
         sd_difference_to_best,
+        draws,
     }
 }
 
@@ -95,5 +109,12 @@ mod tests {
         assert_eq!(b.p_no_improvement[2], 1.0);
         assert_eq!(b.p_best[1], 1.0);
         assert!(b.mean_ssr[1] < 0.6 * b.mean_ssr[0]);
+        // Candidate 2 equals the baseline on every resample: no spread between them; the
+        // halved candidate differs by half the baseline's resampled sum, so its spread
+        // against the baseline is half the baseline's own spread.
+        assert_eq!(b.sd_between(0, 2), 0.0);
+        let sd0 = sd_of_difference(&b.draws[0], &vec![0.0; b.draws[0].len()]);
+        assert!((b.sd_between(0, 1) - 0.5 * sd0).abs() < 1e-9 * sd0.max(1.0));
+        assert!(b.sd_between(0, 9).is_nan());
     }
 }

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::align::{align, channel_sigma, noise_bound};
+use super::align::{align, channel_sigma};
 use super::bootstrap::{bootstrap, Bootstrap};
 use super::context::{Context, Evaluated};
 use super::experiment::Experiment;
@@ -371,6 +371,25 @@ fn transient_estimate(exp: &Experiment, traj: &Trajectory) -> f64 {
     (2.0 * t).min(0.5 * shortest).clamp(1.0, 20.0)
 }
 
+/// The excess held-out gap (mean squared, noise units, minus one) that counts as noise:
+/// the statistical bound of `align::noise_bound` above the model-form floor
+/// ([`DiagnoseOptions::floor_gap`], what the calibrated scenario leaves on a record
+/// without change).
+fn bound(options: &DiagnoseOptions, n_eff: f64, n_sigma: f64) -> f64 {
+    super::align::noise_bound(n_eff, n_sigma)
+        + (options.floor_gap * options.floor_gap - 1.0).max(0.0)
+}
+
+/// Whether a candidate whose held-out sum of squares exceeds the best's by `diff` (noise
+/// units) is as good an explanation: within the fixed margin (scaled to the effective
+/// sample size `f_eff`), or within `confusable_z` bootstrap standard deviations `sd` of
+/// the paired difference (how much the comparison moves when the record's blocks are
+/// resampled). The margin alone misjudged look-alikes on long, noisy records, where a
+/// difference of several noise units is still a coin toss.
+fn within_evidence(options: &DiagnoseOptions, diff: f64, f_eff: f64, sd: f64) -> bool {
+    diff * f_eff < options.confusable_margin || (sd.is_finite() && diff < options.confusable_z * sd)
+}
+
 /// Scores of one fitted candidate.
 #[derive(Debug, Clone)]
 struct Scored {
@@ -496,7 +515,8 @@ fn run(
     let mut scored: Vec<Scored> = Vec::new();
     let mut rescreened = false;
     let base_significant = base_held / n_held - 1.0
-        > noise_bound(
+        > bound(
+            options,
             ctx.effective_fraction(&base_eval.raw, Some(false)) * n_held,
             ctx.obs.len() as f64,
         );
@@ -508,7 +528,7 @@ fn run(
             let f_eff = ctx.effective_fraction(&b.fitted.eval.raw, Some(false));
             let excess0 = base_held / n_held - 1.0;
             let excess1 = b.heldout_ssr / n_held - 1.0;
-            let bound = noise_bound(f_eff * n_held, ctx.obs.len() as f64);
+            let bound = bound(options, f_eff * n_held, ctx.obs.len() as f64);
             excess1 <= bound || excess1 <= (1.0 - options.explained_fraction) * excess0.max(0.0)
         });
         let fitted_kinds: Vec<EffectKind> = scored.iter().flat_map(|s| s.fitted.kinds()).collect();
@@ -660,9 +680,9 @@ fn run(
         best_index = Some(b);
         let f_eff = ctx.effective_fraction(&scored[b].fitted.eval.raw, Some(false));
         for i in 0..scored.len() {
+            let diff = scored[i].heldout_ssr - scored[b].heldout_ssr;
             if i != b
-                && (scored[i].heldout_ssr - scored[b].heldout_ssr) * f_eff
-                    < options.confusable_margin
+                && within_evidence(options, diff, f_eff, boot.sd_between(i + 1, b + 1))
                 && scored[i].heldout_ssr < base_held
             {
                 confusable.push(i);
@@ -695,7 +715,7 @@ fn run(
             })?;
         let f_eff = ctx.effective_fraction(&current_raw, Some(false));
         let excess = current_held / n_held - 1.0;
-        if excess <= noise_bound(f_eff * n_held, ctx.obs.len() as f64) {
+        if excess <= bound(options, f_eff * n_held, ctx.obs.len() as f64) {
             break;
         }
         let taken: Vec<EffectKind> = selected
@@ -807,8 +827,9 @@ fn run(
         }
         // Alternatives for the added effect that fit as well.
         let f_eff = ctx.effective_fraction(&best_joint.fitted.eval.raw, Some(false));
-        for (other, _) in joint_scored.iter().skip(1) {
-            if (other.heldout_ssr - best_joint.heldout_ssr) * f_eff < options.confusable_margin {
+        for (j, (other, _)) in joint_scored.iter().enumerate().skip(1) {
+            let diff = other.heldout_ssr - best_joint.heldout_ssr;
+            if within_evidence(options, diff, f_eff, jb.sd_between(j + 1, 1)) {
                 if let Some(k) = other.fitted.kinds().last() {
                     second_confusable.push(k.name().to_string());
                 }
@@ -843,8 +864,8 @@ fn run(
     let n_all = ctx.obs.len() as f64;
     let excess0 = base_held / n_held - 1.0;
     let excess1 = final_held / n_held - 1.0;
-    let baseline_significant = excess0 > noise_bound(f_eff0 * n_held, n_all);
-    let remaining_significant = excess1 > noise_bound(f_eff1 * n_held, n_all);
+    let baseline_significant = excess0 > bound(options, f_eff0 * n_held, n_all);
+    let remaining_significant = excess1 > bound(options, f_eff1 * n_held, n_all);
     let explained = if excess0 > 0.0 {
         (1.0 - excess1.max(0.0) / excess0).clamp(0.0, 1.0)
     } else {
@@ -896,12 +917,16 @@ fn run(
                 None,
             )
         }
-    } else if remaining_significant && explained < options.explained_fraction {
+    } else if remaining_significant {
+        // A name only when what it leaves is noise: an effect that removes most of a large
+        // gap but leaves a significant rest is a hint (reported as partial), since an
+        // effect outside the catalog (a camera scale error, a stalling fin) is often
+        // mimicked in part by a catalog effect.
         (
             "unexplained".to_string(),
             vec![],
             format!(
-                "{} improves the fit but leaves {:.0} % of the excess gap; no catalog effect explains the rest",
+                "{} improves the fit but leaves {gap_after:.2}x the noise ({:.0} % of the excess gap), above the noise bound; no catalog effect explains the rest",
                 selected_names.join(" + "),
                 100.0 * (1.0 - explained)
             ),

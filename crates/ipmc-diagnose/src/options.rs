@@ -34,12 +34,20 @@ pub struct DiagnoseOptions {
     /// Two fitted candidates whose held-out sums of squares (noise-normalized, scaled to
     /// the effective sample size) differ by less than this are confusable. Default 6.
     pub confusable_margin: f64,
-    /// Fraction of the excess gap (above noise) that the selected effects must remove for
-    /// the gap to count as explained when what remains is still above the noise (when it
-    /// is within the noise the gap is explained whatever the fraction). Default 0.95: a
-    /// catalog effect that leaves a significant fifth of the gap is a hint, reported as
-    /// partial, not an explanation.
+    /// Two fitted candidates whose held-out difference is within this many block-bootstrap
+    /// standard deviations of that difference are confusable too (the record cannot
+    /// order them). Default 2.
+    pub confusable_z: f64,
+    /// Fraction of the excess gap (above noise) a fitted candidate must remove for the
+    /// search to stop widening (more candidates are fitted while the best leaves more).
+    /// The verdict itself names effects only when what they leave is within the noise
+    /// bound (above [`DiagnoseOptions::floor_gap`]). Default 0.95.
     pub explained_fraction: f64,
+    /// The held-out gap (noise units) the scenario reaches on a record of the same vehicle
+    /// without change: 1 for a model right up to the noise; `diagnose --baseline` sets it
+    /// to the calibrated scenario's gap on the baseline record (the model-form floor no
+    /// catalog effect on a new record can remove). At least 1. Default 1.
+    pub floor_gap: f64,
     /// Block-bootstrap resamples. Default 400.
     pub bootstrap: usize,
     /// Seed of the bootstrap. Default 1.
@@ -84,7 +92,9 @@ impl Default for DiagnoseOptions {
             bic_threshold: 10.0,
             p_threshold: 0.05,
             confusable_margin: 6.0,
+            confusable_z: 2.0,
             explained_fraction: 0.95,
+            floor_gap: 1.0,
             bootstrap: 400,
             seed: 1,
             fit_solver,
@@ -141,6 +151,16 @@ impl DiagnoseOptions {
                 "confusable_margin",
                 self.confusable_margin,
                 "must be zero or more",
+            );
+        }
+        if !(self.confusable_z >= 0.0 && self.confusable_z.is_finite()) {
+            return bad("confusable_z", self.confusable_z, "must be zero or more");
+        }
+        if !(self.floor_gap >= 1.0 && self.floor_gap.is_finite()) {
+            return bad(
+                "floor_gap",
+                self.floor_gap,
+                "must be 1 or more (noise units)",
             );
         }
         if !(self.explained_fraction > 0.0 && self.explained_fraction <= 1.0) {

@@ -174,12 +174,12 @@ pub fn refine(ctx: &Context<'_>, spec: &FitSpec) -> Result<Fitted, DiagnoseError
         cache.borrow_mut().put(x.to_vec(), t.clone());
         Ok(t)
     };
-    let fit_from = |x0: &[f64], offset0: f64| {
+    let fit_from = |x0: &[f64], offset0: f64, options: &LmOptions| {
         let mut ps = params.clone();
         for (p, v) in ps.iter_mut().zip(x0) {
             p.initial = *v;
         }
-        let out = levenberg_marquardt(&ps, train.len(), &options, |x, r| {
+        let out = levenberg_marquardt(&ps, train.len(), options, |x, r| {
             let traj = match trajectory_at(&x[..k]) {
                 Ok(t) => t,
                 Err(e) => {
@@ -201,7 +201,7 @@ pub fn refine(ctx: &Context<'_>, spec: &FitSpec) -> Result<Fitted, DiagnoseError
     // Fit; then look for a better offset basin at the fitted values (a start far from the
     // truth may align a drive period or more away) and fit again from there.
     let mut start = (start_x.clone(), start_eval.offset_s);
-    let (mut outcome, mut offset0) = fit_from(&start.0, start.1);
+    let (mut outcome, mut offset0) = fit_from(&start.0, start.1, &options);
     for _ in 0..2 {
         let Ok(report) = &outcome else { break };
         let xk = report.values[..k].to_vec();
@@ -213,12 +213,45 @@ pub fn refine(ctx: &Context<'_>, spec: &FitSpec) -> Result<Fitted, DiagnoseError
             && ssr_at(global.offset_s) < 0.98 * ssr_at(fitted_offset)
         {
             start = (xk, global.offset_s);
-            let again = fit_from(&start.0, start.1);
+            let again = fit_from(&start.0, start.1, &options);
             outcome = again.0;
             offset0 = again.1;
         } else {
             break;
         }
+    }
+    // Period aliases. The flapping repeats every drive period, so a fit can settle a
+    // period off the recording's clock while the effect's parameters absorb the rest (on
+    // the validation's tuning records four of five clock-offset errors were one period,
+    // the fifth two). Short fits from one period either side of the fitted offset; the
+    // better one on the training blocks is kept, and the search repeats once from there.
+    let period = 1.0 / ctx.exp.frequency_hz();
+    let alias_options = LmOptions {
+        max_iterations: 4,
+        ..options.clone()
+    };
+    for _ in 0..2 {
+        let Ok(report) = &outcome else { break };
+        let xk = report.values[..k].to_vec();
+        let fitted_offset = (offset0 + report.values[k]).clamp(wlo, whi);
+        let mut better_ssr = 0.98 * report.ssr;
+        let mut better = None;
+        for alias in [fitted_offset - period, fitted_offset + period] {
+            if alias < ctx.offset_window_s.0 || alias > ctx.offset_window_s.1 {
+                continue;
+            }
+            let (o, off0) = fit_from(&xk, alias, &alias_options);
+            if let Ok(r) = &o {
+                if r.ssr < better_ssr {
+                    better_ssr = r.ssr;
+                    better = Some((o, off0));
+                }
+            }
+        }
+        let Some((o, off0)) = better else { break };
+        start = (xk, off0);
+        outcome = o;
+        offset0 = off0;
     }
     let last_failure = last_failure.into_inner();
     let mut notes = Vec::new();

@@ -182,7 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let (Some(scenario_path), Some(real_path)) = (&args.scenario, &args.real) else {
         anyhow::bail!("give --scenario FILE and --real FILE (or --validate)");
     };
-    let opts = options(&args)?;
+    let mut opts = options(&args)?;
     let (_sc, mut exp) = load::experiment(scenario_path, &args.sets)?;
     let data = load::record(real_path)?;
     let calibration = match &args.baseline {
@@ -197,6 +197,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 print!("{}", super::calibrate::table(&c, &b.display().to_string()));
             }
             exp.effects = ipmc_diagnose::merge_effects(&exp.effects, &c.effects);
+            // What the calibrated scenario leaves on the baseline is the model-form floor:
+            // no effect on the new record can go below it.
+            opts.floor_gap = c.gap_after.max(1.0);
             Some(c)
         }
         None => None,

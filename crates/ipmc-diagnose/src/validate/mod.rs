@@ -31,5 +31,8 @@ pub use randomized::{
 };
 pub use sampling::{draw_effect, log_uniform, pwm_rate_hz, BiasPlan, Conditions};
 pub use seed::{seed_cases, SeedCase};
-pub use summary::{summarize, truth_row, wrong_unflagged, Count, SingleMeasures, Summary};
+pub use summary::{
+    invisible, summarize, truth_row, wrong_unflagged, Count, SingleMeasures, Summary,
+    INVISIBLE_SHRINK_PCT,
+};
 pub use worlds::MismatchWorld;

@@ -301,9 +301,13 @@ fn options_for(case: &RandomCase) -> DiagnoseOptions {
     }
 }
 
-/// Calibrates `exp` on a baseline record; the calibrated experiment and whether a
-/// calibration was made.
-pub type Calibrate<'a> = dyn Fn(&Experiment, &crate::measure::MeasuredData) -> Result<(Experiment, bool), DiagnoseError>
+/// Calibrates `exp` on a baseline record; the calibrated experiment and, when a
+/// calibration was made, the held-out gap it leaves on the baseline (noise units; the
+/// diagnosis's [`DiagnoseOptions::floor_gap`]).
+pub type Calibrate<'a> = dyn Fn(
+        &Experiment,
+        &crate::measure::MeasuredData,
+    ) -> Result<(Experiment, Option<f64>), DiagnoseError>
     + Sync
     + 'a;
 
@@ -318,7 +322,7 @@ pub fn run_one(case: &RandomCase, calibrate: &Calibrate<'_>) -> RandomResult {
     let c = &case.conditions;
     let scenario = c.experiment(&nominal_model, &case.case.label);
     let world = c.experiment(&world_model, "the world");
-    let opts = options_for(case);
+    let mut opts = options_for(case);
     let started = Instant::now();
     let outcome = (|| -> Result<(CaseResult, bool), DiagnoseError> {
         let camera = c.camera(case.case.seed);
@@ -334,7 +338,11 @@ pub fn run_one(case: &RandomCase, calibrate: &Calibrate<'_>) -> RandomResult {
             let mut base_cam = camera;
             base_cam.seed = case.case.seed ^ 0xba5e;
             let (baseline, _) = render_truth(&world, &Truth::None, &[base_cam], c.duration_s)?;
-            calibrate(&scenario, &baseline)?
+            let (exp, floor) = calibrate(&scenario, &baseline)?;
+            if let Some(g) = floor {
+                opts.floor_gap = g;
+            }
+            (exp, floor.is_some())
         } else {
             (scenario.clone(), false)
         };

@@ -64,6 +64,24 @@ pub struct SingleMeasures {
     pub shrink_within_10: Count,
     /// Mean and largest shrink error, points.
     pub shrink_error: (f64, f64),
+    /// Records on which the true effect at its true value removes less than
+    /// [`INVISIBLE_SHRINK_PCT`] of the held-out gap: the record carries no trace of it, and
+    /// `none` is the right answer (k of all records).
+    pub invisible: Count,
+    /// Top-1 over the other (visible) records.
+    pub visible_top1: Count,
+    /// Truth named or in the flagged group over the visible records.
+    pub visible_group: Count,
+}
+
+/// Below this shrink (%) of the held-out gap, the true effect is not visible in a record.
+/// Fixed before any record was drawn: 5 % of the gap is a tenth of the smallest change
+/// the noise bound of a 30 s record lets through.
+pub const INVISIBLE_SHRINK_PCT: f64 = 5.0;
+
+/// The truth leaves no trace in the record.
+pub fn invisible(r: &RandomResult) -> bool {
+    r.result.true_shrink_pct.is_finite() && r.result.true_shrink_pct < INVISIBLE_SHRINK_PCT
 }
 
 fn single_measures(rs: &[&RandomResult]) -> SingleMeasures {
@@ -83,7 +101,11 @@ fn single_measures(rs: &[&RandomResult]) -> SingleMeasures {
         .filter(|r| r.result.correct_group() && r.result.true_shrink_pct.is_finite())
         .map(|r| (r.result.shrink_pct - r.result.true_shrink_pct).abs())
         .collect();
+    let visible: Vec<&RandomResult> = rs.iter().copied().filter(|r| !invisible(r)).collect();
     SingleMeasures {
+        invisible: Count::of(rs, |r| invisible(r)),
+        visible_top1: Count::of(&visible, |r| r.result.correct_strict()),
+        visible_group: Count::of(&visible, |r| r.result.correct_group()),
         top1: Count::of(rs, |r| r.result.correct_strict()),
         group: Count::of(rs, |r| r.result.correct_group()),
         wrong_unflagged: Count::of(rs, wrong_unflagged),

@@ -98,7 +98,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         )?;
         let mut calibrated = exp.clone();
         calibrated.effects = ipmc_diagnose::merge_effects(&exp.effects, &c.effects);
-        Ok((calibrated, true))
+        Ok((calibrated, Some(c.gap_after.max(1.0))))
     };
     let results = run_random(
         &cases,
@@ -213,6 +213,8 @@ fn fmt_verdict(r: &RandomResult) -> String {
         " (group)"
     } else if ipmc_diagnose::validate::wrong_unflagged(r) {
         " **x**"
+    } else if ipmc_diagnose::validate::invisible(r) {
+        " (miss, invisible)"
     } else {
         " (miss)"
     };
@@ -247,6 +249,14 @@ fn single_rows(
         "| **{name}: wrong name without a flag** | {} | <= {wrong_target:.0} % | {} |",
         pct(m.wrong_unflagged),
         verdict_of(m.wrong_unflagged, None, Some(wrong_target))
+    );
+    let _ = writeln!(
+        o,
+        "| {name} visible in the record (the truth removes >= {:.0} % of the gap; {} not): top-1 / in group | {} / {} | reported separately | |",
+        ipmc_diagnose::validate::INVISIBLE_SHRINK_PCT,
+        pct(m.invisible),
+        pct(m.visible_top1),
+        pct(m.visible_group)
     );
     let _ = writeln!(
         o,
@@ -505,7 +515,7 @@ fn document(
             confusion(&mut o, f.name(), m);
         }
     }
-    let _ = writeln!(o, "### Every record\n\n`(group)`: the truth is in the flagged confusable group; `(miss)`: `none` or `unexplained` for a catalog effect; **x**: a wrong name without a flag.\n");
+    let _ = writeln!(o, "### Every record\n\n`(group)`: the truth is in the flagged confusable group; `(miss)`: `none` or `unexplained` for a catalog effect (`invisible`: the true effect removes less than 5 % of the gap, the record shows no trace of it); **x**: a wrong name without a flag.\n");
     let _ = writeln!(o, "| family | record | seed | conditions | verdict | confusable with | offset true / found (s) | shrink / true (%) | gap before (x noise) | time (s) |\n|---|---|---|---|---|---|---|---|---|---|");
     for r in results {
         let res = &r.result;
