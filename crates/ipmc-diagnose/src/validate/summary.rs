@@ -103,7 +103,7 @@ fn single_measures(rs: &[&RandomResult]) -> SingleMeasures {
         .collect();
     let visible: Vec<&RandomResult> = rs.iter().copied().filter(|r| !invisible(r)).collect();
     SingleMeasures {
-        invisible: Count::of(rs, |r| invisible(r)),
+        invisible: Count::of(rs, invisible),
         visible_top1: Count::of(&visible, |r| r.result.correct_strict()),
         visible_group: Count::of(&visible, |r| r.result.correct_group()),
         top1: Count::of(rs, |r| r.result.correct_strict()),
