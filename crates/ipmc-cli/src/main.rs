@@ -42,6 +42,8 @@ enum Command {
     Identify(commands::identify::Args),
     /// Plan an obstacle-free path on a map (ch 7).
     Plan(commands::plan::Args),
+    /// The vehicle's manoeuvring envelope: reachable speed and turning radius within the voltage limits.
+    Envelope(commands::envelope::Args),
     /// Drive a real vehicle over an XBee radio link.
     Drive(commands::drive::Args),
     /// Emulate a vehicle on a serial port or pseudo-terminal, for tests without hardware.
@@ -59,6 +61,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Identify(a) => commands::identify::run(a),
         Command::Plan(a) => commands::plan::run(a),
+        Command::Envelope(a) => commands::envelope::run(a),
         Command::Drive(a) => commands::drive::run(a),
         Command::Emulate(a) => commands::emulate::run(a),
         Command::Diagnose(a) => commands::diagnose::run(a),

@@ -22,6 +22,8 @@
 //!   printed plants by name).
 //! - [`lti`]: transfer functions, state-space realizations, minimal realization,
 //!   discretization and exact simulation of linear plants.
+//! - [`envelope`]: the manoeuvring envelope from the model (steady speed, yaw rate and
+//!   turning radius against amplitude and bias within the voltage limits), for planning.
 //! - [`reference`], [`closed_loop`], [`metrics`]: reference trajectories, closed-loop runs
 //!   and their rise/settling time, overshoot, steady error, effort and saturation time.
 //!
@@ -32,6 +34,7 @@ pub mod closed_loop;
 mod config;
 pub mod controller;
 pub mod decoupling;
+pub mod envelope;
 mod error;
 pub mod identify;
 pub mod lti;

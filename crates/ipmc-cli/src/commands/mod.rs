@@ -4,6 +4,7 @@ pub mod bench;
 pub mod diagnose;
 pub mod drive;
 pub mod emulate;
+pub mod envelope;
 pub mod identify;
 pub mod plan;
 pub mod simulate;
