@@ -13,7 +13,10 @@
 //!   detection; [`hybrid_astar`]: the complete forward-only fallback with Dubins shots.
 //! - [`plan`] / [`plan_map`]: greedy, fallback when needed, parry2d verification
 //!   ([`verify_path`]) and the measures of a [`PlanReport`].
-//! - [`discretize`]: the path as time references (ch 7.2) for the ch 5 controllers.
+//! - [`discretize`]: the path as time references (ch 7.2) for the ch 5 controllers;
+//!   [`SpeedSchedule`]: the same inside the vehicle's envelope ([`TurnLimits`], numbers
+//!   from `ipmc envelope`): slower where the path turns sharply or holds a heading the
+//!   bias must work for.
 //! - [`PathTracker`], [`los_heading`], [`actual_path_clearance`], [`TrackingConfig`]: the
 //!   geometry of following the path (ch 7.3, fig 7.6): cross-track distance, the optional
 //!   line-of-sight heading correction, and the clearance of the path actually swum.
@@ -25,6 +28,7 @@ mod geometry;
 mod map;
 mod path;
 mod planner;
+mod schedule;
 mod search;
 mod timing;
 mod track;
@@ -35,10 +39,12 @@ pub use error::PlanError;
 pub use geometry::{convex_decomposition, triangulate, unit, wrap_angle, Aabb, Vec2};
 pub use map::{
     Fallback, FinEnvelope, LatticeConfig, MapConfig, Obstacle, ObstacleConfig, PlannerConfig, Pose,
-    PoseConfig, Problem, TimingConfig, Vehicle, VehicleConfig, Workspace, WorkspaceConfig,
+    PoseConfig, Problem, TimingConfig, TurnLimitPoint, TurnLimits, TurnLimitsConfig, Vehicle,
+    VehicleConfig, Workspace, WorkspaceConfig,
 };
 pub use path::{Infeasibility, Path, PathSample, PlannerKind};
 pub use planner::{plan, plan_map, PlanReport};
+pub use schedule::SpeedSchedule;
 pub use search::{
     dubins_length, dubins_paths, far_distance_terms, far_objective, greedy_search, hybrid_astar,
     near_objective, Candidate, DubinsPath, GreedyOutcome, GreedyResult, Piece, SearchFailure,

@@ -21,8 +21,9 @@ fn map(obstacles: Vec<Vec<[f64; 2]>>, r_min: f64, lookahead: Option<f64>) -> Map
             length_m: Some(0.110),
             width_m: Some(0.014),
             envelope: None,
-            min_turn_radius_m: r_min,
+            min_turn_radius_m: Some(r_min),
             safety_margin_m: 0.0,
+            turn_limits: None,
         },
         start: PoseConfig {
             x_m: 0.15,

@@ -24,8 +24,9 @@ fn base(goal_y: f64, goal_heading_deg: f64, obstacles: Vec<Vec<[f64; 2]>>) -> Ma
             length_m: Some(0.110),
             width_m: Some(0.014),
             envelope: None,
-            min_turn_radius_m: 0.050,
+            min_turn_radius_m: Some(0.050),
             safety_margin_m: 0.0,
+            turn_limits: None,
         },
         start: PoseConfig {
             x_m: 0.15,

@@ -20,8 +20,9 @@ fn world(obstacle: Vec<[f64; 2]>, width_m: f64, r_min: f64) -> World {
             length_m: Some(0.110),
             width_m: Some(width_m),
             envelope: None,
-            min_turn_radius_m: r_min,
+            min_turn_radius_m: Some(r_min),
             safety_margin_m: 0.0,
+            turn_limits: None,
         },
         start: PoseConfig {
             x_m: 0.0,

@@ -20,7 +20,8 @@ use std::time::Duration;
 
 use anyhow::Context;
 use ipmc_plan::{
-    discretize, plan, MapConfig, PlanError, PlanReport, PlannerKind, TrackMode, World,
+    discretize, plan, MapConfig, PlanError, PlanReport, PlannerKind, SpeedSchedule, TrackMode,
+    TurnLimitPoint, TurnLimitsConfig, World,
 };
 
 use crate::table::TableWriter;
@@ -50,7 +51,7 @@ pub const CSV_COLUMNS: [&str; 5] = [
       # a 50 s path, the scenario's own controller (here the ch 5 P law)
 
 Put MAP before --track: a bare --track takes the embedded default vehicle (Tables 4.1-4.3).
-Tracking defaults come from the map's `tracking:` section (mode: seed, lookahead_m: 0.02).
+Tracking defaults come from the map's `tracking:` section (mode: los, lookahead_m: 0.02).
 A collision of the actual path is reported as a warning; it does not change the exit status.
 
 Exit status: 0 with a verified path, 1 when no path exists (unreachable goal or search
@@ -71,6 +72,15 @@ pub struct Args {
     /// Reference sample period (s); overrides timing.sample_period_s (default 0.5).
     #[arg(long, value_name = "SECONDS")]
     pub sample_period_s: Option<f64>,
+    /// The vehicle whose manoeuvring envelope (`ipmc envelope`, cached) limits the plan:
+    /// turns, the heading a bias can hold, reachable speeds. Default: the --track scenario,
+    /// else the embedded tethered vehicle of Tables 4.1-4.3.
+    #[arg(long, value_name = "SCENARIO")]
+    pub vehicle: Option<PathBuf>,
+    /// Plan with the map's numbers only (the seed's planner: min_turn_radius_m, the
+    /// timing's speed range), without the vehicle's envelope.
+    #[arg(long, conflicts_with = "vehicle")]
+    pub no_envelope: bool,
     /// Plan this many times and print planning-time statistics (min, median, max).
     #[arg(long, value_name = "RUNS")]
     pub bench: Option<usize>,
@@ -186,13 +196,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    let problem = map.to_problem().map_err(|e| located(&file, e))?;
+    if !args.no_envelope && map.vehicle.turn_limits.is_none() {
+        let vehicle_sc = match (&args.vehicle, &scenario) {
+            (Some(p), _) => track::load_scenario(Some(p))?,
+            (None, Some(sc)) => sc.clone(),
+            (None, None) => track::load_scenario(None)?,
+        };
+        let loaded = super::envelope::load_or_compute(&vehicle_sc, false)?;
+        super::envelope::print_summary(&vehicle_sc, &loaded);
+        map.vehicle.turn_limits = Some(turn_limits(&vehicle_sc.name(), &loaded.envelope));
+    }
+    let problem = match map.to_problem() {
+        Ok(p) => p,
+        Err(PlanError::NoPath { reason }) => {
+            eprintln!("{}: {reason}", args.map.display());
+            return Ok(ExitCode::from(1));
+        }
+        Err(e) => return Err(located(&file, e)),
+    };
     let world = World::new(problem, map.planner.edge_error_m).map_err(|e| located(&file, e))?;
 
     let report = match plan(&world, &map.planner) {
         Ok(r) => r,
         Err(PlanError::NoPath { reason }) => {
             eprintln!("{}: no path found: {reason}", args.map.display());
+            if let Some(why) = narrower_than_margin(&map, &world) {
+                eprintln!("               {why}");
+            }
             if let Some(svg_path) = &args.svg {
                 svg::write_svg(svg_path, &world, None, None)?;
                 eprintln!("drew the map without a path: {}", svg_path.display());
@@ -202,16 +232,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Err(e) => return Err(e.into()),
     };
 
-    let refs = discretize(&report.path, &map.timing).map_err(|e| located(&file, e))?;
     print_report(&args.map, &map, &world, &report);
+    let schedule = match &world.problem.turn_limits {
+        Some(limits) => match SpeedSchedule::new(&report.path, &map.timing, limits) {
+            Ok(s) => Some(s),
+            Err(PlanError::NoPath { reason }) => {
+                eprintln!("{}: the plan is refused: {reason}", args.map.display());
+                if let Some(svg_path) = &args.svg {
+                    svg::write_svg(svg_path, &world, Some(&report), None)?;
+                    eprintln!("drew the refused path: {}", svg_path.display());
+                }
+                return Ok(ExitCode::from(1));
+            }
+            Err(e) => return Err(located(&file, e)),
+        },
+        None => None,
+    };
+    let refs = match &schedule {
+        Some(s) => {
+            print_schedule(s);
+            s.references(&report.path, map.timing.sample_period_s)
+        }
+        None => discretize(&report.path, &map.timing).map_err(|e| located(&file, e))?,
+    };
     if let Some(runs) = args.bench {
         bench(&world, &map, runs)?;
     }
     let cruise = refs.iter().map(|r| r.speed_ref_mps).fold(0.0, f64::max);
     println!(
-        "references:    {} samples over {} s, cruise {:.2} mm/s (reachable {:.2} to {:.2} mm/s)",
+        "references:    {} samples over {:.1} s, cruise {:.2} mm/s (reachable {:.2} to {:.2} mm/s)",
         refs.len(),
-        map.timing.time_span_s,
+        refs.last().map_or(0.0, |r| r.t_s),
         cruise * 1e3,
         map.timing.speed_min_mps * 1e3,
         map.timing.speed_max_mps * 1e3
@@ -223,14 +274,26 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let tracked = match &scenario {
         Some(sc) => {
             crate::shutdown::install();
+            let planned_s = refs.last().map_or(map.timing.time_span_s, |r| r.t_s);
             let opts = track::TrackOptions {
                 tracking: map.tracking,
-                duration_s: args.track_duration.unwrap_or(map.timing.time_span_s),
+                // Path following may arrive late: the run ends at the goal, or after 30 %
+                // more than the plan's time.
+                duration_s: args.track_duration.unwrap_or(match map.tracking.mode {
+                    TrackMode::Seed => planned_s,
+                    TrackMode::Los => 1.3 * planned_s,
+                }),
+                schedule: schedule.clone(),
                 out: args.track_out.clone(),
                 rate_hz: args.track_rate_hz,
                 map_path: args.map.clone(),
-                profile: ipmc_plan::speed_profile(report.path.length_m(), &map.timing)
-                    .map_err(|e| located(&file, e))?,
+                profile: match &schedule {
+                    Some(_) => None,
+                    None => Some(
+                        ipmc_plan::speed_profile(report.path.length_m(), &map.timing)
+                            .map_err(|e| located(&file, e))?,
+                    ),
+                },
                 speed_range_mps: (map.timing.speed_min_mps, map.timing.speed_max_mps),
             };
             let run = track::run_tracking(sc, &world, &report.path, &refs, &opts)?;
@@ -255,6 +318,61 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .context("ipmc plan --track stopped by Ctrl-C; the part computed was written"));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The envelope's frontier as the planner's numbers.
+fn turn_limits(vehicle: &str, e: &ipmc_control::envelope::Envelope) -> TurnLimitsConfig {
+    TurnLimitsConfig {
+        source: Some(format!("ipmc envelope of {vehicle}")),
+        points: e
+            .frontier
+            .points
+            .iter()
+            .map(|p| TurnLimitPoint {
+                speed_mps: p.speed_mps,
+                curvature_per_m: p.curvature_per_m,
+                lead_rad: p.lead_rad,
+                creep_rad_s: p.creep_rad_s,
+            })
+            .collect(),
+        straight_speed_range_mps: [
+            e.frontier.straight_speed_min_mps,
+            e.frontier.straight_speed_max_mps,
+        ],
+        use_fraction: 0.7,
+    }
+}
+
+/// When no path exists with the safety margin: does one exist without it? Then the
+/// passages are narrower than the body plus the margin, which is the reason to report.
+fn narrower_than_margin(map: &MapConfig, world: &World) -> Option<String> {
+    let v = world.problem.vehicle;
+    if v.safety_margin_m <= 0.0 {
+        return None;
+    }
+    let mut bare = world.problem.clone();
+    bare.vehicle.safety_margin_m = 0.0;
+    let w = World::new(bare, map.planner.edge_error_m).ok()?;
+    let r = plan(&w, &map.planner).ok()?;
+    Some(format!(
+        "reason: every way through is narrower than the body plus the margin ({:.1} mm wide + 2 x {:.1} mm); without the margin a path exists with {:.1} mm of clearance: lower vehicle.safety_margin_m to plan it, at the risk of touching",
+        v.width_m * 1e3,
+        v.safety_margin_m * 1e3,
+        r.clearance_m * 1e3
+    ))
+}
+
+fn print_schedule(s: &SpeedSchedule) {
+    println!(
+        "speeds:        cruise {:.2} mm/s, slowest {:.2} mm/s inside the envelope; heading held up to {:.1} deg from the bias-free heading; {:.1} s",
+        s.cruise_mps * 1e3,
+        s.slowest_mps() * 1e3,
+        s.max_offset_rad().to_degrees(),
+        s.duration_s()
+    );
+    if let Some(why) = &s.stretched {
+        println!("               longer than the span: {why}");
+    }
 }
 
 /// Turns a library error into one that names the map file, line and field.
@@ -293,10 +411,16 @@ fn print_report(map_path: &Path, map: &MapConfig, world: &World, r: &PlanReport)
         println!("               {d}");
     }
     println!(
-        "vehicle:       {:.3} m x {:.3} m, min turning radius {:.3} m (heading search +/-{:.2} deg per {:.3} m step)",
+        "vehicle:       {:.3} m x {:.3} m + {:.1} mm margin, min turning radius {:.3} m{} (heading search +/-{:.2} deg per {:.3} m step)",
         v.length_m,
         v.width_m,
+        v.safety_margin_m * 1e3,
         v.min_turn_radius_m,
+        match (&world.problem.turn_limits, map.vehicle.min_turn_radius_m) {
+            (Some(_), Some(_)) => " (map's floor; the envelope allows as tight or tighter)",
+            (Some(_), None) => " (envelope at the mean speed)",
+            (None, _) => " (map, no envelope)",
+        },
         map.planner.search_half_angle_rad(v.min_turn_radius_m).to_degrees(),
         map.planner.step_m
     );

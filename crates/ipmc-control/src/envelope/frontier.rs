@@ -74,14 +74,15 @@ impl TurnFrontier {
                 bias_v: m.bias_v,
             })
             .collect();
-        // Fastest first; keep a point only if it turns tighter than every faster one.
+        // Fastest first; keep a point only if it turns tighter, or buys a larger lead,
+        // than every faster one.
         pts.sort_by(|a, b| b.speed_mps.total_cmp(&a.speed_mps));
         let mut frontier: Vec<FrontierPoint> = Vec::new();
+        let (mut best_k, mut best_l) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
         for p in pts {
-            if frontier
-                .last()
-                .is_none_or(|l| p.curvature_per_m > l.curvature_per_m)
-            {
+            if p.curvature_per_m > best_k || p.lead_rad > best_l {
+                best_k = best_k.max(p.curvature_per_m);
+                best_l = best_l.max(p.lead_rad);
                 frontier.push(p);
             }
         }
@@ -98,7 +99,7 @@ impl TurnFrontier {
         }
     }
 
-    /// Largest steady curvature at speed `v` (1/m): `max |kappa_i|` over the points at
+    /// Largest transient curvature at speed `v` (1/m): `max |kappa_i|` over the points at
     /// `v` or faster; 0 above the fastest point.
     pub fn max_curvature_at(&self, speed_mps: f64) -> f64 {
         self.points
@@ -108,7 +109,7 @@ impl TurnFrontier {
             .fold(0.0, f64::max)
     }
 
-    /// The fastest speed at which a steady curvature `kappa` (1/m) can be held; `None`
+    /// The fastest speed at which a curvature `kappa` (1/m) can be turned; `None`
     /// when it is tighter than any point of the grid.
     pub fn speed_for_curvature(&self, curvature_per_m: f64) -> Option<f64> {
         self.points
@@ -182,7 +183,7 @@ impl Envelope {
 mod tests {
     use super::*;
 
-    /// A measure whose transient curvature is `w / v` (lead `w` over 1 m... scaled).
+    /// A measure whose transient curvature is `w / v` (a lead of `w` rad).
     fn m(a: f64, b: f64, v: f64, w: f64) -> TurnMeasure {
         TurnMeasure {
             amplitude_v: a,
@@ -190,7 +191,7 @@ mod tests {
             speed_mps: v,
             yaw_rate_rad_s: 0.01 * w,
             lead_time_s: (b != 0.0).then_some(5.0),
-            lead_distance_m: 0.9 * v,
+            lead_distance_m: 0.63 * v,
             heading_lead_rad: w,
             sideslip_rad: 0.0,
             wall_s: 0.1,

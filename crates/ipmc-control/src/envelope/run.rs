@@ -17,6 +17,10 @@ use crate::error::ControlError;
 
 /// Samples per drive period of the experiments.
 const PER_PERIOD: usize = 20;
+/// Fraction of the course's lead at which a turn counts as established (one time
+/// constant of a first-order response): the course of a large bias overshoots and then
+/// settles below its first swing, so a higher fraction may never be reached.
+const ESTABLISHED: f64 = 0.63;
 
 /// The state after the straight part of the experiments at one amplitude.
 #[derive(Debug, Clone)]
@@ -43,7 +47,7 @@ pub struct TurnMeasure {
     /// Steady yaw rate, rad/s (positive for a positive bias on this model's sign).
     pub yaw_rate_rad_s: f64,
     /// Time to establish the turn: after the bias step, until the course (the direction
-    /// of the stroke-averaged motion) has turned 90 % of `heading_lead_rad` beyond the
+    /// of the stroke-averaged motion) has turned 63 % of `heading_lead_rad` beyond the
     /// steady turn, s. `None` for a straight run (B = 0) or a course that never gets there.
     pub lead_time_s: Option<f64>,
     /// Distance the centre of mass swims in `lead_time_s`, m.
@@ -71,7 +75,7 @@ impl TurnMeasure {
     pub fn transient_curvature_per_m(&self) -> f64 {
         match self.lead_time_s {
             Some(_) if self.lead_distance_m > 0.0 => {
-                0.9 * self.course_lead_rad().abs() / self.lead_distance_m
+                ESTABLISHED * self.course_lead_rad().abs() / self.lead_distance_m
             }
             _ => 0.0,
         }
@@ -285,7 +289,7 @@ fn measure(
         };
         prev = c;
         let d = (c - course0) - yaw_rate * (p.t_s - strokes[0].t_s);
-        if course_lead.abs() > 1e-9 && d / course_lead >= 0.9 {
+        if course_lead.abs() > 1e-9 && d / course_lead >= ESTABLISHED {
             lead_time = p.t_s - t0;
             lead_distance = travelled;
             break;

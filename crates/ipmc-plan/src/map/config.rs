@@ -95,16 +95,23 @@ pub struct VehicleConfig {
     /// (for example from the model's fin envelope). Default: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope: Option<FinEnvelope>,
-    /// Smallest turning radius of the centre of mass (m). Default 0.050 m: see
-    /// docs/planning.md (from the ch 6 yaw response eq 6.5 at 1 V bias and the example's
-    /// 4.5 mm/s mean speed, rounded up).
-    #[serde(default = "default_min_turn_radius_m")]
-    pub min_turn_radius_m: f64,
+    /// Smallest turning radius of the centre of mass the planner uses (m). Default: from
+    /// `turn_limits` (the envelope's curvature at the path's mean speed), else 0.050 m
+    /// (the seed's planner alone, docs/planning.md). With `turn_limits` a radius given
+    /// here is a floor: the larger of the two is used.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_turn_radius_m: Option<f64>,
     /// Extra clearance kept from every obstacle and wall (m), added to the half width when
-    /// the obstacles are grown; use the expected tracking error of the controller. Default
-    /// 0 (the seed grows by the half width only).
-    #[serde(default)]
+    /// the obstacles are grown: the clearance the planned body keeps for tracking errors.
+    /// Default 0.005 m (the line-of-sight tracking of the shipped maps stays within a few
+    /// millimetres of the path, docs/planning.md); 0 is the seed's growth by the half width
+    /// only.
+    #[serde(default = "default_safety_margin_m")]
     pub safety_margin_m: f64,
+    /// The vehicle's manoeuvring envelope as numbers (`ipmc envelope` prints them; `ipmc
+    /// plan` fills them in from the vehicle scenario when absent). Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn_limits: Option<super::limits::TurnLimitsConfig>,
 }
 
 /// Steady fin envelope: the vehicle rectangle is `head_length_m + fin_length_m` long and
@@ -223,8 +230,11 @@ pub struct TimingConfig {
     pub sample_period_s: f64,
 }
 
-fn default_min_turn_radius_m() -> f64 {
-    0.050
+/// The planner's turning radius without an envelope (m): see docs/planning.md.
+pub(crate) const SEED_MIN_TURN_RADIUS_M: f64 = 0.050;
+
+fn default_safety_margin_m() -> f64 {
+    0.005
 }
 fn default_w1() -> f64 {
     100.0

@@ -3,10 +3,12 @@
 //! validation into a [`Problem`] the planners can use.
 
 mod config;
+mod limits;
 mod problem;
 
 pub use config::{
     Fallback, FinEnvelope, LatticeConfig, MapConfig, ObstacleConfig, PlannerConfig, PoseConfig,
     TimingConfig, VehicleConfig, WorkspaceConfig,
 };
+pub use limits::{TurnLimitPoint, TurnLimits, TurnLimitsConfig};
 pub use problem::{Obstacle, Pose, Problem, Vehicle, Workspace};

@@ -5,6 +5,7 @@
 use std::f64::consts::PI;
 
 use super::config::{MapConfig, ObstacleConfig, PoseConfig, VehicleConfig};
+use super::limits::TurnLimits;
 use crate::error::PlanError;
 use crate::geometry::{polygon_defect, signed_area, unit, PolygonDefect, Vec2};
 
@@ -117,6 +118,8 @@ pub struct Problem {
     pub workspace: Workspace,
     /// Vehicle geometry and turning limit.
     pub vehicle: Vehicle,
+    /// The manoeuvring envelope, when known (the use fraction applied).
+    pub turn_limits: Option<TurnLimits>,
     /// Start pose.
     pub start: Pose,
     /// Goal pose.
@@ -171,7 +174,10 @@ fn pose(which: &str, p: &PoseConfig) -> Result<Pose, PlanError> {
     Ok(Pose::new(x, y, heading))
 }
 
-fn vehicle(v: &VehicleConfig) -> Result<Vehicle, PlanError> {
+fn vehicle(
+    v: &VehicleConfig,
+    mean_speed_mps: f64,
+) -> Result<(Vehicle, Option<TurnLimits>), PlanError> {
     let (length, width) = match (&v.envelope, v.length_m, v.width_m) {
         (None, Some(l), Some(w)) => (
             finite_positive("vehicle.length_m", l, "Table 7.1 uses R = 0.110 m")?,
@@ -218,11 +224,33 @@ fn vehicle(v: &VehicleConfig) -> Result<Vehicle, PlanError> {
             ))
         }
     };
-    let r_min = finite_positive(
-        "vehicle.min_turn_radius_m",
-        v.min_turn_radius_m,
-        "give the smallest turning radius of the centre of mass, e.g. 0.050",
-    )?;
+    let floor = match v.min_turn_radius_m {
+        Some(r) => Some(finite_positive(
+            "vehicle.min_turn_radius_m",
+            r,
+            "give the smallest turning radius of the centre of mass, e.g. 0.050, or leave it out",
+        )?),
+        None => None,
+    };
+    let turn_limits = v.turn_limits.as_ref().map(|t| t.validate()).transpose()?;
+    // With an envelope: the curvature it allows at the path's mean speed (slower parts may
+    // turn tighter; the speed schedule slows them down), floored by the map's radius.
+    let r_min = match &turn_limits {
+        Some(l) => {
+            let k = l.max_curvature_at(mean_speed_mps.max(l.speed_min_mps));
+            let r_env = if k > 0.0 { 1.0 / k } else { f64::INFINITY };
+            if !r_env.is_finite() {
+                return Err(PlanError::NoPath {
+                    reason: format!(
+                        "infeasible for this vehicle: at the mean speed this map needs ({:.2} mm/s) the envelope allows no turn at all",
+                        mean_speed_mps * 1e3
+                    ),
+                });
+            }
+            r_env.max(floor.unwrap_or(0.0))
+        }
+        None => floor.unwrap_or(super::config::SEED_MIN_TURN_RADIUS_M),
+    };
     let margin = v.safety_margin_m;
     if !margin.is_finite() || margin < 0.0 {
         return Err(PlanError::config(
@@ -231,12 +259,15 @@ fn vehicle(v: &VehicleConfig) -> Result<Vehicle, PlanError> {
             "use 0 for none, or the expected tracking error in metres",
         ));
     }
-    Ok(Vehicle {
-        length_m: length,
-        width_m: width,
-        min_turn_radius_m: r_min,
-        safety_margin_m: margin,
-    })
+    Ok((
+        Vehicle {
+            length_m: length,
+            width_m: width,
+            min_turn_radius_m: r_min,
+            safety_margin_m: margin,
+        },
+        turn_limits,
+    ))
 }
 
 fn obstacle(index: usize, o: &ObstacleConfig) -> Result<Obstacle, PlanError> {
@@ -311,9 +342,10 @@ impl MapConfig {
                 "make x_max_m > x_min_m and y_max_m > y_min_m",
             ));
         }
-        let vehicle = vehicle(&self.vehicle)?;
         let start = pose("start", &self.start)?;
         let goal = pose("goal", &self.goal)?;
+        let mean_speed = (goal.com() - start.com()).length() / self.timing.time_span_s.max(1e-9);
+        let (vehicle, turn_limits) = vehicle(&self.vehicle, mean_speed)?;
         let obstacles = self
             .obstacles
             .iter()
@@ -328,6 +360,7 @@ impl MapConfig {
                 max: Vec2::new(x_max, y_max),
             },
             vehicle,
+            turn_limits,
             start,
             goal,
             obstacles,
@@ -506,8 +539,9 @@ mod tests {
                 length_m: Some(0.110),
                 width_m: Some(0.014),
                 envelope: None,
-                min_turn_radius_m: 0.05,
+                min_turn_radius_m: Some(0.05),
                 safety_margin_m: 0.0,
+                turn_limits: None,
             },
             start: PoseConfig {
                 x_m: 0.2,
@@ -589,7 +623,7 @@ mod tests {
     #[test]
     fn nonsense_numbers_name_their_field() {
         let mut m = map();
-        m.vehicle.min_turn_radius_m = -1.0;
+        m.vehicle.min_turn_radius_m = Some(-1.0);
         assert!(m
             .to_problem()
             .unwrap_err()

@@ -15,10 +15,12 @@ use crate::error::PlanError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TrackMode {
-    /// The seed's ch 7.3 scheme: speed and heading references in time only (default).
-    #[default]
+    /// The seed's ch 7.3 scheme: speed and heading references in time only.
     Seed,
-    /// Line-of-sight correction of the heading reference toward the planned path.
+    /// Path following (default): the line-of-sight heading toward the planned path and,
+    /// with the vehicle's envelope, the planned speed at the vehicle's progress along it;
+    /// the run ends at the goal line.
+    #[default]
     Los,
 }
 
@@ -48,7 +50,7 @@ fn default_along_track_gain_per_s() -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrackingConfig {
-    /// `seed` or `los`. Default `seed`.
+    /// `los` or `seed`. Default `los`.
     #[serde(default)]
     pub mode: TrackMode,
     /// Look-ahead distance `Delta` of the line-of-sight law, m. Default 0.02 m: 5 mm off

@@ -33,7 +33,7 @@ use ipmc_control::{Command, ControlError, Controller, ControllerConfig, Measurem
 use ipmc_model::{ModelKind, Sample};
 use ipmc_plan::{
     actual_path_clearance, los_heading, PathClearance, PathTrack, PathTracker, Pose, Projection,
-    SpeedProfile, TrackMode, TrackingConfig, Vec2, World,
+    SpeedProfile, SpeedSchedule, TrackMode, TrackingConfig, Vec2, World,
 };
 
 use crate::progress::Progress;
@@ -76,8 +76,11 @@ pub struct TrackOptions {
     pub rate_hz: f64,
     /// The map file, for CSV comments.
     pub map_path: PathBuf,
-    /// The planned pace along the path (ch 7.2).
-    pub profile: SpeedProfile,
+    /// The planned pace along the path (ch 7.2), without an envelope.
+    pub profile: Option<SpeedProfile>,
+    /// The speeds inside the vehicle's envelope, by arc length; `los` mode follows them by
+    /// the vehicle's progress along the path instead of by time.
+    pub schedule: Option<SpeedSchedule>,
     /// Reachable speed range (the map's timing), m/s.
     pub speed_range_mps: (f64, f64),
 }
@@ -158,6 +161,12 @@ pub struct TrackRun {
     pub clearance: PathClearance,
     /// Whether Ctrl-C stopped the run.
     pub interrupted: bool,
+    /// When the head crossed the goal line (`los` mode ends there), s.
+    pub arrived_t_s: Option<f64>,
+    /// Arc length of the last nearest path point, m (how far along the plan it got).
+    pub progress_m: f64,
+    /// Length of the planned path, m.
+    pub path_length_m: f64,
     /// Controller kind, for reports.
     pub controller: String,
     /// Scenario name.
@@ -177,6 +186,8 @@ struct Shared {
     in_force: Reference,
     /// Every controller step.
     steps: Vec<LoopSample>,
+    /// When the head crossed the goal line (`los` mode ends the run there), s.
+    arrived_t_s: Option<f64>,
 }
 
 fn lock(shared: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
@@ -192,8 +203,10 @@ struct Guided {
     inner: Box<dyn Controller>,
     shared: Arc<Mutex<Shared>>,
     tracking: TrackingConfig,
-    /// The planned pace: arc length reached at each time.
-    profile: SpeedProfile,
+    /// The planned pace: arc length reached at each time (no envelope).
+    profile: Option<SpeedProfile>,
+    /// The speeds by arc length inside the envelope.
+    schedule: Option<SpeedSchedule>,
     /// Reachable speed range, m/s.
     speed_range_mps: (f64, f64),
 }
@@ -202,12 +215,21 @@ impl Guided {
     /// The `los` references at a control instant, given the vehicle's projection on the path.
     fn los_reference(&self, reference: &Reference, m: &Measurement, p: &Projection) -> Reference {
         let cfg = &self.tracking;
-        let lag_m = self.profile.distance_at(m.t_s) - p.s_m;
+        let heading_ref_rad = los_heading(p, cfg.lookahead_m);
+        if let Some(s) = &self.schedule {
+            // Path following: the speed planned where the vehicle is, not where the plan
+            // says it should be by now, so a slow vehicle still slows for the tight parts.
+            return Reference {
+                speed_ref_mps: s.speed_at_distance(p.s_m),
+                heading_ref_rad,
+            };
+        }
+        let lag_m = self.profile.map_or(0.0, |pr| pr.distance_at(m.t_s)) - p.s_m;
         let (v_lo, v_hi) = self.speed_range_mps;
         Reference {
             speed_ref_mps: (reference.speed_ref_mps + cfg.along_track_gain_per_s * lag_m)
                 .clamp(v_lo, v_hi),
-            heading_ref_rad: los_heading(p, cfg.lookahead_m),
+            heading_ref_rad,
         }
     }
 }
@@ -253,14 +275,17 @@ impl Controller for Guided {
     }
 }
 
-/// The vehicle adapter: progress and Ctrl-C.
+/// The vehicle adapter: progress, Ctrl-C, and the end at the goal.
 struct Stoppable<'a> {
     inner: SimVehicle,
     progress: &'a Progress,
+    shared: Arc<Mutex<Shared>>,
 }
 
 /// The message the vehicle adapter stops the loop with.
 const STOPPED: &str = "stopped by Ctrl-C";
+/// The message the vehicle adapter ends the loop with at the goal.
+const ARRIVED: &str = "arrived at the goal";
 
 impl Vehicle for Stoppable<'_> {
     type Sample = Sample;
@@ -283,6 +308,12 @@ impl Vehicle for Stoppable<'_> {
             return Err(ControlError::Simulation {
                 t_s: self.inner.t_s(),
                 message: STOPPED.into(),
+            });
+        }
+        if lock(&self.shared).arrived_t_s.is_some() {
+            return Err(ControlError::Simulation {
+                t_s: self.inner.t_s(),
+                message: ARRIVED.into(),
             });
         }
         self.inner.advance(t_end_s, rate_hz, on_sample)?;
@@ -387,19 +418,24 @@ pub fn run_tracking(
         latest: None,
         in_force: schedule.at(0.0),
         steps: Vec::new(),
+        arrived_t_s: None,
     }));
     let mut guided = Guided {
         inner,
         shared: shared.clone(),
         tracking: opts.tracking,
         profile: opts.profile,
+        schedule: opts.schedule.clone(),
         speed_range_mps: opts.speed_range_mps,
     };
     let progress = Progress::new(opts.duration_s.ceil() as u64, "tracking (s)");
     let mut vehicle = Stoppable {
         inner: SimVehicle::new(sim, limit_v),
         progress: &progress,
+        shared: shared.clone(),
     };
+    let goal = world.problem.goal;
+    let ends_at_goal = opts.tracking.mode == TrackMode::Los;
 
     let comments = [
         format!(
@@ -446,6 +482,16 @@ pub fn run_tracking(
             let mut sh = lock(&shared);
             let p = sh.tracker.update(Vec2::new(s.x_m, s.y_m));
             sh.latest = p;
+            // The goal line: through the goal, across its heading. Path following ends when
+            // the head crosses it near the goal (an operator stops the fin there).
+            let to = Vec2::new(s.x_m, s.y_m) - goal.com();
+            if ends_at_goal
+                && sh.arrived_t_s.is_none()
+                && to.length() < 0.05
+                && to.dot(goal.dir()) >= 0.0
+            {
+                sh.arrived_t_s = Some(s.t_s);
+            }
             let e = p.map_or(f64::NAN, |p| p.cross_track_m);
             sum_e2 += e * e;
             n_e += 1;
@@ -494,6 +540,7 @@ pub fn run_tracking(
     let csv_result = csv.map(|w| w.finish());
     let interrupted = match result {
         Ok(_) => false,
+        Err(ControlError::Simulation { message, .. }) if message == ARRIVED => false,
         Err(ControlError::Simulation { message, .. }) if message == STOPPED => true,
         Err(e) => {
             // The rows so far were written (and flushed above) before reporting.
@@ -510,6 +557,8 @@ pub fn run_tracking(
         r?;
     }
     let steps = std::mem::take(&mut lock(&shared).steps);
+    let arrived_t_s = lock(&shared).arrived_t_s;
+    let progress_m = lock(&shared).latest.map_or(0.0, |p| p.s_m);
     let planned_heading = steps
         .iter()
         .map(|s| (s.t_s, schedule.at(s.t_s).heading_ref_rad))
@@ -539,6 +588,9 @@ pub fn run_tracking(
         wall,
         clearance,
         interrupted,
+        arrived_t_s,
+        progress_m,
+        path_length_m: path.length_m(),
         controller: controller_name,
         scenario: sc.name(),
         tracking: opts.tracking,

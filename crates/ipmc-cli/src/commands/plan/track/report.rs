@@ -51,6 +51,22 @@ pub fn print_report(run: &TrackRun, world: &World) {
         pos_err,
         head_err.to_degrees()
     );
+    let within = pos_err <= 0.02 && head_err.abs() <= 10f64.to_radians();
+    match run.arrived_t_s {
+        Some(t) => println!(
+            "goal:          reached the goal line at t = {t:.1} s; {} (2 cm and 10 deg)",
+            if within { "within" } else { "OUTSIDE" }
+        ),
+        None if run.tracking.mode == TrackMode::Los => println!(
+            "goal:          NOT reached: got {:.3} of {:.3} m along the path by t = {:.1} s, {:.4} m from the goal{}",
+            run.progress_m,
+            run.path_length_m,
+            run.t_end_s,
+            pos_err,
+            if run.max_cross_track_m > 0.05 { ", having left the path" } else { ", too slow for the time given (--track-duration)" }
+        ),
+        None => {}
+    }
     let m = ipmc_control::metrics::compute(&run.record);
     println!(
         "controller:    {} steps; the references vary continuously, so per-step rise and settling times do not apply",

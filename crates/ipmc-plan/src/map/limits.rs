@@ -1,0 +1,213 @@
+//! The vehicle's manoeuvring envelope as plain numbers (`vehicle.turn_limits` of a map, or
+//! filled in by `ipmc plan` from `ipmc envelope`): the planner never sees the model.
+//!
+//! On the seed's vehicle a bias step turns the course within one or two seconds by an angle
+//! that grows with the bias (the lead), after which it only creeps at the steady yaw rate.
+//! A planned heading therefore has two limits at each speed: how sharply it may turn (the
+//! lead over the distance swum while it builds up, a curvature) and how far it may stay
+//! from the bias-free heading, which creeps after it with the time constant
+//! `lead / creep`. Both shrink with speed: the faster the fin beats, the less of the 5 V
+//! peak is left to the bias (eq 5.5).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlanError;
+
+/// One frontier point of the envelope.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurnLimitPoint {
+    /// Steady speed, m/s.
+    pub speed_mps: f64,
+    /// Largest curvature of a turn at this speed or below, 1/m.
+    pub curvature_per_m: f64,
+    /// Largest course change a held bias buys at this speed or below, rad.
+    pub lead_rad: f64,
+    /// Steady yaw rate at that bias, rad/s (how fast the bias-free heading follows).
+    pub creep_rad_s: f64,
+}
+
+/// `vehicle.turn_limits`: the envelope's numbers and how much of them a plan may use.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurnLimitsConfig {
+    /// Where the numbers come from (shown in reports). Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// Frontier points in increasing speed (as `ipmc envelope` prints them).
+    pub points: Vec<TurnLimitPoint>,
+    /// Slowest and fastest straight speed of the vehicle, m/s.
+    pub straight_speed_range_mps: [f64; 2],
+    /// Fraction of the envelope's curvature and lead a plan may use, leaving the rest to
+    /// the feedback that corrects tracking errors (dimensionless, 0-1). Default 0.7.
+    #[serde(default = "default_use")]
+    pub use_fraction: f64,
+}
+
+fn default_use() -> f64 {
+    0.7
+}
+
+/// Validated turn limits, with the use fraction applied.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TurnLimits {
+    points: Vec<TurnLimitPoint>,
+    /// Slowest straight speed, m/s.
+    pub speed_min_mps: f64,
+    /// Fastest straight speed, m/s.
+    pub speed_max_mps: f64,
+    /// Where the numbers come from.
+    pub source: Option<String>,
+}
+
+impl TurnLimitsConfig {
+    /// Checks the numbers and applies the use fraction.
+    pub fn validate(&self) -> Result<TurnLimits, PlanError> {
+        let u = self.use_fraction;
+        if !(u.is_finite() && u > 0.0 && u <= 1.0) {
+            return Err(PlanError::config(
+                "vehicle.turn_limits.use_fraction",
+                format!("{u} is not in (0, 1]"),
+                "the default 0.7 leaves 30 % of the bias to the feedback",
+            ));
+        }
+        if self.points.is_empty() {
+            return Err(PlanError::config(
+                "vehicle.turn_limits.points",
+                "is empty",
+                "paste the frontier `ipmc envelope` prints, or leave turn_limits out",
+            ));
+        }
+        for (k, p) in self.points.iter().enumerate() {
+            let ok = [p.speed_mps, p.curvature_per_m, p.lead_rad, p.creep_rad_s]
+                .iter()
+                .all(|v| v.is_finite() && *v >= 0.0)
+                && p.speed_mps > 0.0;
+            if !ok {
+                return Err(PlanError::config(
+                    &format!("vehicle.turn_limits.points[{k}]"),
+                    format!("{p:?} has a negative, zero-speed or non-finite entry"),
+                    "give speed_mps > 0 and curvature_per_m, lead_rad, creep_rad_s >= 0",
+                ));
+            }
+        }
+        let [lo, hi] = self.straight_speed_range_mps;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
+            return Err(PlanError::config(
+                "vehicle.turn_limits.straight_speed_range_mps",
+                format!("[{lo}, {hi}] is not an increasing pair of positive speeds"),
+                "give [slowest, fastest] straight speed in m/s",
+            ));
+        }
+        let points = self
+            .points
+            .iter()
+            .map(|p| TurnLimitPoint {
+                curvature_per_m: u * p.curvature_per_m,
+                lead_rad: u * p.lead_rad,
+                ..*p
+            })
+            .collect();
+        Ok(TurnLimits {
+            points,
+            speed_min_mps: lo,
+            speed_max_mps: hi,
+            source: self.source.clone(),
+        })
+    }
+}
+
+impl TurnLimits {
+    /// Largest usable curvature at speed `v` (1/m): the best point at `v` or faster.
+    pub fn max_curvature_at(&self, speed_mps: f64) -> f64 {
+        self.points
+            .iter()
+            .filter(|p| p.speed_mps >= speed_mps)
+            .map(|p| p.curvature_per_m)
+            .fold(0.0, f64::max)
+    }
+
+    /// Largest usable course lead at speed `v` (rad) and the catch-up time constant
+    /// `lead / creep` of the point that holds it (s; infinite without creep).
+    pub fn lead_at(&self, speed_mps: f64) -> (f64, f64) {
+        let best = self
+            .points
+            .iter()
+            .filter(|p| p.speed_mps >= speed_mps)
+            .max_by(|a, b| a.lead_rad.total_cmp(&b.lead_rad));
+        match best {
+            Some(p) if p.creep_rad_s > 0.0 => (p.lead_rad, p.lead_rad / p.creep_rad_s),
+            Some(p) => (p.lead_rad, f64::INFINITY),
+            None => (0.0, f64::INFINITY),
+        }
+    }
+
+    /// The fastest frontier speed at which both a curvature and a course offset from the
+    /// bias-free heading are within the limits; `None` when no speed allows them.
+    pub fn speed_for(&self, curvature_per_m: f64, offset_rad: f64) -> Option<f64> {
+        self.points
+            .iter()
+            .filter(|p| {
+                self.max_curvature_at(p.speed_mps) >= curvature_per_m
+                    && self.lead_at(p.speed_mps).0 >= offset_rad
+            })
+            .map(|p| p.speed_mps)
+            .reduce(f64::max)
+    }
+
+    /// The tightest usable curvature (1/m) and the largest usable lead (rad).
+    pub fn extremes(&self) -> (f64, f64) {
+        let k = self
+            .points
+            .iter()
+            .map(|p| p.curvature_per_m)
+            .fold(0.0, f64::max);
+        let l = self.points.iter().map(|p| p.lead_rad).fold(0.0, f64::max);
+        (k, l)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cfg() -> TurnLimitsConfig {
+        TurnLimitsConfig {
+            source: None,
+            points: vec![
+                TurnLimitPoint {
+                    speed_mps: 0.002,
+                    curvature_per_m: 100.0,
+                    lead_rad: 1.5,
+                    creep_rad_s: 0.006,
+                },
+                TurnLimitPoint {
+                    speed_mps: 0.0044,
+                    curvature_per_m: 50.0,
+                    lead_rad: 0.6,
+                    creep_rad_s: 0.005,
+                },
+            ],
+            straight_speed_range_mps: [0.0006, 0.014],
+            use_fraction: 0.5,
+        }
+    }
+
+    #[test]
+    fn limits_shrink_with_speed_and_the_use_fraction_applies() {
+        let l = cfg().validate().unwrap();
+        assert_eq!(l.max_curvature_at(0.001), 50.0);
+        assert_eq!(l.max_curvature_at(0.003), 25.0);
+        assert_eq!(l.lead_at(0.003), (0.3, 60.0));
+        assert_eq!(l.speed_for(10.0, 0.2), Some(0.0044));
+        assert_eq!(l.speed_for(10.0, 0.5), Some(0.002));
+        assert_eq!(l.speed_for(10.0, 0.8), None);
+        let mut bad = cfg();
+        bad.use_fraction = 1.5;
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("use_fraction"));
+    }
+}

@@ -1,0 +1,292 @@
+//! The speed along a planned path, inside the vehicle's envelope (ch 7.2 with the turn
+//! limits of [`TurnLimits`]): cruise where the path is easy, slower where it turns sharply
+//! or holds a heading far from where the bias-free heading has crept to, ramps at both
+//! ends, and the whole path covered in the map's time span when the limits allow it.
+//!
+//! The bias-free heading `psi_n` follows the planned heading `psi` as a first-order lag,
+//! `d psi_n / dt = (psi - psi_n) / T_c(v)`, with the envelope's catch-up time constant
+//! `T_c = lead / creep` at the planned speed; the offset `psi - psi_n` is what the bias
+//! has to hold, so it must stay within the usable lead at that speed. Speeds and times
+//! depend on each other, so the schedule is iterated (the offset only grows when the speed
+//! drops, because `T_c` grows, so a few rounds settle it).
+
+use crate::error::PlanError;
+use crate::geometry::unwrap_angles;
+use crate::map::{TimingConfig, TurnLimits};
+use crate::path::Path;
+use crate::timing::Reference;
+
+/// Half-width of the window over which the path's curvature is taken at its largest, m:
+/// the vehicle swims about this far while its course settles after a bias step.
+const CURVATURE_WINDOW_M: f64 = 0.010;
+
+/// A speed for every path sample, and when the vehicle gets there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedSchedule {
+    /// Arc length of each path sample, m.
+    pub s_m: Vec<f64>,
+    /// Planned speed there, m/s.
+    pub speed_mps: Vec<f64>,
+    /// Planned time of arrival there, s.
+    pub t_s: Vec<f64>,
+    /// Unwrapped planned heading there, rad.
+    pub heading_rad: Vec<f64>,
+    /// Offset of the planned heading from the modelled bias-free heading, rad.
+    pub offset_rad: Vec<f64>,
+    /// Cruise speed, m/s.
+    pub cruise_mps: f64,
+    /// Why the schedule is longer than the map's time span, if it is.
+    pub stretched: Option<String>,
+}
+
+fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let k = xs.partition_point(|v| *v <= x);
+    if k == 0 {
+        return ys[0];
+    }
+    if k == xs.len() {
+        return ys[ys.len() - 1];
+    }
+    let (x0, x1) = (xs[k - 1], xs[k]);
+    let f = if x1 > x0 { (x - x0) / (x1 - x0) } else { 1.0 };
+    ys[k - 1] + f * (ys[k] - ys[k - 1])
+}
+
+impl SpeedSchedule {
+    /// Total time, s.
+    pub fn duration_s(&self) -> f64 {
+        self.t_s.last().copied().unwrap_or(0.0)
+    }
+
+    /// Path length, m.
+    pub fn length_m(&self) -> f64 {
+        self.s_m.last().copied().unwrap_or(0.0)
+    }
+
+    /// Planned speed at arc length `s`, m/s.
+    pub fn speed_at_distance(&self, s_m: f64) -> f64 {
+        interp(&self.s_m, &self.speed_mps, s_m)
+    }
+
+    /// Arc length planned to be reached at time `t`, m.
+    pub fn distance_at(&self, t_s: f64) -> f64 {
+        interp(&self.t_s, &self.s_m, t_s)
+    }
+
+    /// Slowest planned speed, m/s.
+    pub fn slowest_mps(&self) -> f64 {
+        self.speed_mps.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// Largest heading offset from the bias-free heading, rad.
+    pub fn max_offset_rad(&self) -> f64 {
+        self.offset_rad.iter().map(|o| o.abs()).fold(0.0, f64::max)
+    }
+
+    /// The references every `period_s` from 0 to the end (ch 7.2's CSV).
+    pub fn references(&self, path: &Path, period_s: f64) -> Vec<Reference> {
+        let end = self.duration_s();
+        let n = (end / period_s).ceil() as usize;
+        let xs: Vec<f64> = path.samples.iter().map(|p| p.pose.x_m).collect();
+        let ys: Vec<f64> = path.samples.iter().map(|p| p.pose.y_m).collect();
+        (0..=n)
+            .map(|i| {
+                let t = (i as f64 * period_s).min(end);
+                let s = self.distance_at(t);
+                Reference {
+                    t_s: t,
+                    x_ref_m: interp(&self.s_m, &xs, s),
+                    y_ref_m: interp(&self.s_m, &ys, s),
+                    heading_ref_rad: interp(&self.s_m, &self.heading_rad, s),
+                    speed_ref_mps: self.speed_at_distance(s),
+                }
+            })
+            .collect()
+    }
+
+    /// Schedules `path` within `limits` (speeds also within `timing`'s range).
+    pub fn new(path: &Path, timing: &TimingConfig, limits: &TurnLimits) -> Result<Self, PlanError> {
+        let n = path.samples.len();
+        let length = path.length_m();
+        if n < 2 || length <= 0.0 {
+            return Err(PlanError::Timing {
+                problem: "the path has zero length (the start already is the goal)".into(),
+                fix: "move the goal away from the start".into(),
+            });
+        }
+        let s: Vec<f64> = path.samples.iter().map(|p| p.s_m).collect();
+        let psi = unwrap_angles(
+            &path
+                .samples
+                .iter()
+                .map(|p| p.pose.heading_rad)
+                .collect::<Vec<_>>(),
+        );
+        let v_lo = timing.speed_min_mps.max(limits.speed_min_mps);
+        let v_hi = timing.speed_max_mps.min(limits.speed_max_mps);
+        if v_hi < v_lo {
+            return Err(PlanError::Timing {
+                problem: format!(
+                    "the map's speeds {:.2}-{:.2} mm/s and the vehicle's {:.2}-{:.2} mm/s do not overlap",
+                    timing.speed_min_mps * 1e3,
+                    timing.speed_max_mps * 1e3,
+                    limits.speed_min_mps * 1e3,
+                    limits.speed_max_mps * 1e3
+                ),
+                fix: "set timing.speed_min_mps / speed_max_mps inside the vehicle's range".into(),
+            });
+        }
+        // Local curvature, taken at its largest over the settling window.
+        let local: Vec<f64> = (0..n)
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                let ds = s[b] - s[a];
+                if ds > 0.0 {
+                    (psi[b] - psi[a]).abs() / ds
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let kappa: Vec<f64> = (0..n)
+            .map(|i| {
+                let lo = s.partition_point(|x| *x < s[i] - CURVATURE_WINDOW_M);
+                let hi = s.partition_point(|x| *x <= s[i] + CURVATURE_WINDOW_M);
+                local[lo..hi.max(lo + 1).min(n)]
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let tt = timing.time_span_s;
+        let ramp = timing.ramp_duration_s();
+        let mut offset: Vec<f64> = vec![0.0; n];
+        let mut caps = vec![v_hi; n];
+        let mut sched = None;
+        for _round in 0..6 {
+            for i in 0..n {
+                caps[i] = match limits.speed_for(kappa[i], offset[i].abs()) {
+                    Some(v) => v.clamp(v_lo, v_hi),
+                    None => {
+                        let p = path.samples[i].pose;
+                        let (kmax, lmax) = limits.extremes();
+                        let why = if kappa[i] > kmax {
+                            format!(
+                                "the path turns on a radius of {:.3} m, tighter than the {:.3} m the envelope allows even at the slowest speed",
+                                1.0 / kappa[i].max(1e-12),
+                                1.0 / kmax.max(1e-12)
+                            )
+                        } else {
+                            format!(
+                                "the path holds the course {:.0} deg away from where the bias-free heading has crept to, more than the {:.0} deg the largest usable bias buys",
+                                offset[i].abs().to_degrees(),
+                                lmax.to_degrees()
+                            )
+                        };
+                        return Err(PlanError::NoPath {
+                            reason: format!(
+                                "infeasible for this vehicle at ({:.3}, {:.3}) m, {:.3} m along the path: {why}",
+                                p.x_m, p.y_m, s[i]
+                            ),
+                        });
+                    }
+                };
+            }
+            let sc = Self::fit_span(&s, &caps, v_lo, v_hi, tt, ramp);
+            // The bias-free heading along the new times.
+            let (t, v) = (&sc.0, &sc.1);
+            let mut psi_n = psi[0];
+            offset[0] = 0.0;
+            for i in 1..n {
+                let dt = t[i] - t[i - 1];
+                let (_, tc) = limits.lead_at(v[i]);
+                let a = if tc.is_finite() {
+                    (-dt / tc).exp()
+                } else {
+                    1.0
+                };
+                psi_n = psi[i - 1] + (psi_n - psi[i - 1]) * a;
+                offset[i] = psi[i] - psi_n;
+            }
+            let done =
+                sched
+                    .as_ref()
+                    .is_some_and(|old: &(Vec<f64>, Vec<f64>, f64, Option<String>)| {
+                        old.1.iter().zip(v).all(|(a, b)| (a - b).abs() <= 1e-9)
+                    });
+            sched = Some(sc);
+            if done {
+                break;
+            }
+        }
+        let (t, v, cruise, stretched) = sched.expect("at least one round");
+        Ok(SpeedSchedule {
+            s_m: s,
+            speed_mps: v,
+            t_s: t,
+            heading_rad: psi,
+            offset_rad: offset,
+            cruise_mps: cruise,
+            stretched,
+        })
+    }
+
+    /// Speeds under the caps with acceleration-limited ramps from `v_lo` at both ends,
+    /// the cruise chosen by bisection so the path takes `span_s` (or as short as the caps
+    /// allow). Returns times, speeds, cruise, and the reason when longer than the span.
+    fn fit_span(
+        s: &[f64],
+        caps: &[f64],
+        v_lo: f64,
+        v_hi: f64,
+        span_s: f64,
+        ramp_s: f64,
+    ) -> (Vec<f64>, Vec<f64>, f64, Option<String>) {
+        let length = s[s.len() - 1];
+        let profile = |vc: f64| -> (Vec<f64>, Vec<f64>) {
+            // The ramps of ch 7.2: v_lo to cruise in ramp_s, as an acceleration.
+            let acc = if ramp_s > 0.0 {
+                ((vc - v_lo) / ramp_s).max(1e-9)
+            } else {
+                f64::INFINITY
+            };
+            let n = s.len();
+            let mut v: Vec<f64> = caps.iter().map(|c| c.min(vc)).collect();
+            v[0] = v[0].min(v_lo);
+            v[n - 1] = v[n - 1].min(v_lo);
+            for i in 1..n {
+                let lim = (v[i - 1].powi(2) + 2.0 * acc * (s[i] - s[i - 1])).sqrt();
+                v[i] = v[i].min(lim);
+            }
+            for i in (0..n - 1).rev() {
+                let lim = (v[i + 1].powi(2) + 2.0 * acc * (s[i + 1] - s[i])).sqrt();
+                v[i] = v[i].min(lim);
+            }
+            let mut t = vec![0.0; n];
+            for i in 1..n {
+                t[i] = t[i - 1] + 2.0 * (s[i] - s[i - 1]) / (v[i] + v[i - 1]);
+            }
+            (t, v)
+        };
+        let fastest = profile(v_hi);
+        if fastest.0[s.len() - 1] > span_s {
+            let d = fastest.0[s.len() - 1];
+            let why = format!(
+                "{length:.3} m at up to {:.2} mm/s, slower where the envelope says so, takes {d:.0} s, longer than the {span_s:.0} s span",
+                v_hi * 1e3
+            );
+            return (fastest.0, fastest.1, v_hi, Some(why));
+        }
+        let (mut lo, mut hi) = (v_lo, v_hi);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if profile(mid).0[s.len() - 1] > span_s {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let (t, v) = profile(hi);
+        (t, v, hi, None)
+    }
+}
