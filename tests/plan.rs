@@ -271,8 +271,8 @@ fn track_short_map_with_line_of_sight_stays_on_the_path() {
         assert_contains(&stdout, needle);
     }
     let rows = read_track_csv(&csv);
-    // 50 s at 10 rows per second, t = 0 included.
-    assert_eq!(rows.len(), 501);
+    // Path following ends at the goal line (or after 1.3 x the 50 s plan), 10 rows a second.
+    assert!(rows.len() > 100 && rows.len() <= 651, "{} rows", rows.len());
     assert_eq!(rows[0][0], 0.0);
     // The vehicle starts at the map's start pose.
     assert!((rows[0][1] - 0.13).abs() < 1e-12 && rows[0][2].abs() < 1e-12);

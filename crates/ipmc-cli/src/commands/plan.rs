@@ -260,7 +260,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let cruise = refs.iter().map(|r| r.speed_ref_mps).fold(0.0, f64::max);
     println!(
-        "references:    {} samples over {:.1} s, cruise {:.2} mm/s (reachable {:.2} to {:.2} mm/s)",
+        "references:    {} samples over {} s, cruise {:.2} mm/s (reachable {:.2} to {:.2} mm/s)",
         refs.len(),
         refs.last().map_or(0.0, |r| r.t_s),
         cruise * 1e3,
