@@ -308,6 +308,7 @@ fn track_short_map_in_seed_mode_with_the_scenarios_controller() {
         ipmc()
             .args(["plan", &map_path("short-swerve.yaml"), "--track"])
             .arg(&scenario)
+            .args(["--track-mode", "seed"])
             .args(["--track-duration", "30", "--track-rate-hz", "5"])
             .arg("--track-out")
             .arg(&csv),
