@@ -4,7 +4,10 @@ mod util;
 
 mod diagnose;
 mod drive;
+mod envelope;
 mod identify;
+mod outputs;
 mod plan;
 mod simulate;
 mod sweep;
+mod track;

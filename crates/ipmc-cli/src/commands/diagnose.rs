@@ -1,15 +1,16 @@
 //! `ipmc diagnose`: where a measured record departs from the scenario's simulation, which
 //! effect of the catalog explains it, and how far the gap shrinks once it is added
-//! (`ipmc_model::diagnose`; method in docs/diagnose.md).
+//! (`ipmc_diagnose`; method in docs/diagnose.md).
 //!
 //! Also `--validate`, the proof on withheld effects: data rendered from scenarios with
 //! each catalog effect (and with none, two at once, and an effect outside the catalog)
 //! diagnosed from the scenario without it, written to docs/diagnose-validation.md.
 
 mod html;
-mod load;
+mod isolability;
+pub mod load;
 mod measure_out;
-mod summary;
+pub mod summary;
 mod validate;
 
 use std::path::PathBuf;
@@ -17,7 +18,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::Context;
-use ipmc_model::diagnose::{diagnose, DiagnoseOptions, Progress as DiagnoseProgress};
+use ipmc_diagnose::{diagnose, DiagnoseOptions, Progress as DiagnoseProgress};
 use ipmc_model::effects::EffectKind;
 
 pub use measure_out::{parse_measure_specs, write_measured};
@@ -31,7 +32,10 @@ use crate::progress::Progress;
   ipmc diagnose --scenario scenarios/vehicle-4v.yaml --real tank.csv --html report.html --json report.json
   ipmc diagnose --scenario s.yaml --real tank.csv --effect-param wall_effect.offset_m=0.12
   ipmc diagnose --scenario s.yaml --real tank.csv --candidates yaw_damping,tether_drag,wall_effect
-  ipmc diagnose --validate                  # the full proof matrix -> docs/diagnose-validation.md
+  ipmc diagnose --scenario s.yaml --baseline monday.csv --real tuesday.csv   # what changed
+  nice -n 10 ipmc diagnose --validate       # the randomized validation -> docs/diagnose-validation.md (--quick: a quarter)
+  ipmc diagnose --isolability scenarios/vehicle-4v.yaml --strength 0.5 --svg iso.svg --json iso.json
+  ipmc diagnose --isolability s.yaml --camera camera:fps=2,noise_mm=1 --group moment_gain,relaxation_time
 
 The record is a CSV with `t_s` and any of x_m, y_m, heading_rad, speed_mps, mean_speed_mps,
 tip_x_m, tip_y_m, current_a, force_n, voltage_v; empty cells are missing values, `#` lines
@@ -39,11 +43,16 @@ are comments, sampling may be irregular. The verdict is a catalog effect, `none`
 is within the noise) or `unexplained`. Method: docs/diagnose.md.")]
 pub struct Args {
     /// Scenario YAML describing the experiment (vehicle or strip, input).
-    #[arg(long, value_name = "FILE", required_unless_present = "validate")]
+    #[arg(long, value_name = "FILE", required_unless_present_any = ["validate", "isolability"])]
     pub scenario: Option<PathBuf>,
     /// Measured record (CSV with `t_s` and measured channels).
-    #[arg(long, value_name = "FILE", required_unless_present = "validate")]
+    #[arg(long, value_name = "FILE", required_unless_present_any = ["validate", "isolability"])]
     pub real: Option<PathBuf>,
+    /// A baseline record of the same vehicle: its base parameters are calibrated first
+    /// (as `ipmc calibrate` does) and `--real` is diagnosed against the calibrated model,
+    /// so the verdict says what changed between the baseline session and this one.
+    #[arg(long, value_name = "FILE")]
+    pub baseline: Option<PathBuf>,
     /// Write the JSON report.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -78,22 +87,44 @@ pub struct Args {
     /// Print the verdict line only.
     #[arg(long)]
     pub quiet: bool,
-    /// Run the validation matrix (every catalog effect at two strengths, several noise
-    /// seeds and offsets, two effects at once, no effect, an effect outside the catalog,
-    /// the seed's own reported curves, and the 60 s whole-catalog benchmark).
+    /// Run the randomized validation (records drawn from ranges of strength, frame rate,
+    /// noise, clock offset, drive and length: single effects, pairs, no effect,
+    /// out-of-catalog disturbances, a model-form mismatch world; then the seed's own
+    /// reported curves and the 60 s whole-catalog benchmark) -> docs/diagnose-validation.md.
     #[arg(long)]
     pub validate: bool,
-    /// With `--validate`: one noise seed per case instead of three (about a third of the
-    /// time).
+    /// With `--validate`: about a quarter of the records (a few minutes).
     #[arg(long, requires = "validate")]
     pub quick: bool,
-    /// With `--validate`: where the results go.
-    #[arg(
-        long,
-        value_name = "FILE",
-        default_value = "docs/diagnose-validation.md"
-    )]
-    pub validation_out: PathBuf,
+    /// With `--validate`: the same matrix on the tuning seeds (below 1000), written to
+    /// diagnose-validation-tuning.md unless `--validation-out` is given; the published
+    /// document comes from the reporting seeds only.
+    #[arg(long, requires = "validate")]
+    pub tuning: bool,
+    /// What the scenario's experiment can tell apart, without a record: detectability,
+    /// isolability matrix and the next input for each confusable group.
+    #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["validate", "real"])]
+    pub isolability: Option<PathBuf>,
+    /// With `--isolability`: effect strength, in multiples of each effect's probe.
+    #[arg(long, default_value_t = 1.0, value_name = "X")]
+    pub strength: f64,
+    /// With `--isolability`: the camera's position noise, mm (default 0.5).
+    #[arg(long, value_name = "MM")]
+    pub noise_mm: Option<f64>,
+    /// With `--isolability`: an instrument as `--measure` takes it, e.g.
+    /// `camera:fps=2,noise_mm=1` or `current:fps=50` (repeatable; default a 3 fps camera).
+    #[arg(long, value_name = "SPEC")]
+    pub camera: Vec<String>,
+    /// With `--isolability`: a confusable group (e.g. a verdict's effect and its
+    /// `confusable_with`) to design the next experiment for, comma separated.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub group: Vec<String>,
+    /// With `--isolability`: write the matrix as an SVG heat map.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// With `--validate`: where the results go (default docs/diagnose-validation.md).
+    #[arg(long, value_name = "FILE")]
+    pub validation_out: Option<PathBuf>,
 }
 
 /// A progress bar fed by the diagnosis's worker threads.
@@ -127,7 +158,7 @@ fn options(args: &Args) -> anyhow::Result<DiagnoseOptions> {
     };
     o.validate().map_err(|e| {
         let flag = match &e {
-            ipmc_model::diagnose::DiagnoseError::Option { field, .. } => match field.as_str() {
+            ipmc_diagnose::DiagnoseError::Option { field, .. } => match field.as_str() {
                 "max_offset_s" => "--max-offset",
                 "blocks" => "--blocks",
                 "max_effects" => "--max-effects",
@@ -145,16 +176,35 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.validate {
         return validate::run(&args);
     }
+    if let Some(s) = &args.isolability {
+        return isolability::run(&args, s);
+    }
     let (Some(scenario_path), Some(real_path)) = (&args.scenario, &args.real) else {
         anyhow::bail!("give --scenario FILE and --real FILE (or --validate)");
     };
     let opts = options(&args)?;
-    let (_sc, exp) = load::experiment(scenario_path, &args.sets)?;
+    let (_sc, mut exp) = load::experiment(scenario_path, &args.sets)?;
     let data = load::record(real_path)?;
+    let calibration = match &args.baseline {
+        Some(b) => {
+            let c = super::calibrate::run_calibration(
+                &exp,
+                b,
+                &opts,
+                &ipmc_diagnose::CalibrateOptions::default(),
+            )?;
+            if !args.quiet {
+                print!("{}", super::calibrate::table(&c, &b.display().to_string()));
+            }
+            exp.effects = ipmc_diagnose::merge_effects(&exp.effects, &c.effects);
+            Some(c)
+        }
+        None => None,
+    };
     let probes: usize = EffectKind::ALL
         .iter()
         .filter(|k| k.applicable(&exp.model).is_ok())
-        .map(|k| ipmc_model::diagnose::probe_count(*k))
+        .map(|k| ipmc_diagnose::probe_count(*k))
         .sum();
     let bar = Bar {
         bar: Progress::new((probes + 45) as u64, "diagnosing (simulations)"),
@@ -186,6 +236,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 "yaml_snippet".into(),
                 serde_json::Value::String(summary::yaml_snippet(&d.report.fitted_effects)),
             );
+            if let Some(c) = &calibration {
+                m.insert("calibration".into(), serde_json::to_value(c)?);
+            }
         }
         std::fs::write(p, serde_json::to_string_pretty(&v)? + "\n")
             .with_context(|| format!("writing {}", p.display()))?;

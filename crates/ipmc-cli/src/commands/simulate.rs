@@ -24,6 +24,7 @@ use crate::table::TableWriter;
   ipmc simulate scenarios/vehicle-5v.yaml --out run.csv --mcap run.mcap
   ipmc simulate scenarios/cantilever-4v.yaml --set model.elements=3 --svg tip.svg
   ipmc simulate --duration 20 --set input.amplitude_v=3 --set model.velocity_terms=false
+  ipmc simulate --effect moment_gain:factor=0.8 --duration 10 --quiet
 
 Scenario keys are documented in docs/scenarios.md; every field has the seed's default.")]
 pub struct Args {
@@ -41,9 +42,14 @@ pub struct Args {
     /// Override the scenario's duration, seconds.
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// Override any scenario field, e.g. `--set model.elements=3` (repeatable).
+    /// Override any scenario field, e.g. `--set model.elements=3` (repeatable); `[+]`
+    /// appends to a list: `--set 'effects[+]={kind: supply_sag}'`.
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub sets: Vec<String>,
+    /// Add a catalog effect (repeatable), e.g. `--effect tether_drag` or
+    /// `--effect moment_gain:factor=0.8` (fields in docs/diagnose.md).
+    #[arg(long = "effect", value_name = "KIND:FIELD=VALUE,...")]
+    pub effects: Vec<String>,
     /// Print only the summary's numbers, no banner.
     #[arg(long)]
     pub quiet: bool,
@@ -163,6 +169,47 @@ fn log_mcap(log: &mut McapLog, kind: ModelKind, s: &Sample) -> anyhow::Result<()
         ],
     )?;
     Ok(())
+}
+
+/// The provenance of a run, for the CSV's sidecar and the MCAP's `run` metadata: the
+/// scenario, the model, the solver, the effects and the drive as they were after every
+/// override.
+fn run_meta(sc: &Scenario) -> crate::csv_meta::Meta {
+    let mut m = crate::csv_meta::Meta::with_notes(&[format!(
+        "ipmc simulate of {}; units are in the column names (t_s in s, x_m in m, heading_rad in rad, speed_mps in m/s, voltage_v in V, current_a in A, moment_nm in N m)",
+        sc.name()
+    )]);
+    let json = |v: serde_yaml::Result<serde_yaml::Value>| -> serde_json::Value {
+        v.ok()
+            .and_then(|v| serde_json::to_value(v).ok())
+            .unwrap_or(serde_json::Value::Null)
+    };
+    m.set("scenario", sc.source.clone())
+        .set("scenario_name", sc.name())
+        .set("model_kind", format!("{:?}", sc.model.kind).to_lowercase())
+        .set("elements", sc.model.elements)
+        .set("duration_s", sc.file.duration_s)
+        .set("sample_rate_hz", sc.file.output.sample_rate_hz)
+        .set("solver", json(serde_yaml::to_value(&sc.file.solver)))
+        .set("input", json(serde_yaml::to_value(&sc.file.input)))
+        .set("effects", json(serde_yaml::to_value(&sc.file.effects)));
+    m
+}
+
+/// The run's summary for the sidecar, in SI units like the columns.
+fn summary_json(s: &Summary) -> serde_json::Value {
+    serde_json::json!({
+        "window_s": s.window_s,
+        "mean_speed_mps": s.mean_speed_mps,
+        "net_speed_mps": s.net_speed_mps,
+        "speed_ripple_mps": s.speed_ripple_mps,
+        "heading_rate_rad_s": s.heading_rate_rad_s,
+        "final_heading_rad": s.final_heading_rad,
+        "tip_amplitude_m": s.tip_amplitude_m,
+        "displacement_m": s.displacement_m,
+        "steps": s.steps,
+        "wall_s": s.wall_s,
+    })
 }
 
 /// The extra columns of a closed-loop run.
@@ -286,18 +333,26 @@ fn run_closed_loop(
         println!("  metrics   {}", mpath.display());
     }
     if let Some(p) = &args.svg {
-        crate::svg::save_svg(p, &overview_svg(sc, &samples))?;
+        // The controller changes the drive; its strokes are the default 2 Hz fin.
+        crate::svg::save_svg(p, &overview_svg(sc, &samples, Some(2.0)))?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
 /// Runs `ipmc simulate`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let mut sc = scenario::load(args.scenario.as_deref(), &args.sets)?;
+    let mut sets = args.sets.clone();
+    for e in &args.effects {
+        sets.push(scenario::effect_set(e)?);
+    }
+    let mut sc = scenario::load(args.scenario.as_deref(), &sets)?;
     if let Some(d) = args.duration {
         if !(d.is_finite() && d > 0.0) {
             anyhow::bail!("--duration {d}: the duration must be a positive number of seconds");
         }
+        scenario::ranges::check_duration("--duration", d).map_err(|e| {
+            anyhow::anyhow!("--duration {}: {}", crate::csv_meta::fmt_f64(d), e.message)
+        })?;
         sc.file.duration_s = d;
     }
     let specs = crate::commands::diagnose::parse_measure_specs(&args.measure)?;
@@ -317,17 +372,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         columns.extend(CONTROL_COLUMNS.iter().map(|s| s.to_string()));
     }
     let column_refs: Vec<&str> = columns.iter().map(String::as_str).collect();
+    let meta = run_meta(&sc);
     let mut csv = match &args.out {
         Some(p) => Some(
-            TableWriter::create_with_comments(
-                p,
-                &[
-                    format!("ipmc simulate {}", sc.source).as_str(),
-                    format!("scenario: {}", sc.name()).as_str(),
-                ],
-                &column_refs,
-            )
-            .with_context(|| format!("creating {}", p.display()))?,
+            TableWriter::create_with_meta(p, meta.clone(), &column_refs)
+                .with_context(|| format!("creating {}", p.display()))?,
         ),
         None => None,
     };
@@ -338,6 +387,29 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 "scenario",
                 &[("name", sc.name().as_str()), ("source", sc.source.as_str())],
             )?;
+            let entries: Vec<(String, String)> = meta
+                .fields
+                .iter()
+                .map(|(k, v)| {
+                    let text = match v {
+                        serde_json::Value::String(s) => s.clone(),
+                        other => other.to_string(),
+                    };
+                    (k.clone(), text)
+                })
+                .chain([
+                    (
+                        "ipmc_version".to_string(),
+                        env!("CARGO_PKG_VERSION").to_string(),
+                    ),
+                    ("command".to_string(), crate::csv_meta::command_line()),
+                ])
+                .collect();
+            let refs: Vec<(&str, &str)> = entries
+                .iter()
+                .map(|(k, v)| (k.as_str(), v.as_str()))
+                .collect();
+            log.metadata("run", &refs)?;
             Some(log)
         }
         None => None,
@@ -347,7 +419,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(segs) => Arc::new(segs.clone()),
         None => Arc::new(sc.file.input.clone()),
     };
-    let frequency_hz = input.frequency_hz().unwrap_or(2.0);
+    let input_frequency_hz = input.frequency_hz();
+    let frequency_hz = input_frequency_hz.unwrap_or(2.0);
     let effects = ipmc_model::effects::build_effects(
         &sc.file.effects,
         &ipmc_model::effects::BuildContext {
@@ -417,6 +490,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     progress.finish();
     let wall = started.elapsed();
+    let summary = Summary::from_samples(&samples, frequency_hz, wall, sim.stats());
+    if let (Some(w), true) = (csv.as_mut(), outcome.is_ok()) {
+        if let Some(m) = w.meta_mut() {
+            m.set("summary", summary_json(&summary));
+        }
+    }
     // Flush and finalize the logs on every path, including errors and Ctrl-C.
     let csv_result = csv.map(|w| w.finish());
     let mcap_result = mcap.as_mut().map(|m| m.finish());
@@ -427,7 +506,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(r) = mcap_result {
         r?;
     }
-    let summary = Summary::from_samples(&samples, frequency_hz, wall, sim.stats());
     print_summary(&sc, &summary, &args, &samples);
     if !specs.is_empty() {
         crate::commands::diagnose::write_measured(
@@ -439,7 +517,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         )?;
     }
     if let Some(p) = &args.svg {
-        let svg = overview_svg(&sc, &samples);
+        let svg = overview_svg(&sc, &samples, input_frequency_hz);
         crate::svg::save_svg(p, &svg)?;
     }
     Ok(ExitCode::SUCCESS)
@@ -510,67 +588,109 @@ fn print_summary(sc: &Scenario, s: &Summary, args: &Args, samples: &[Sample]) {
     }
 }
 
-fn overview_svg(sc: &Scenario, samples: &[Sample]) -> String {
-    use crate::svg::{Figure, Plot, Series};
+/// The overview figure. Plain words in the legends, the seed's symbols in the titles;
+/// a drive longer than 10 strokes is drawn as its envelope and stroke average, with a
+/// zoomed panel of the last few strokes, since sample by sample it is a solid block.
+fn overview_svg(sc: &Scenario, samples: &[Sample], frequency_hz: Option<f64>) -> String {
+    use crate::svg::{stroke_stats, Figure, Plot, Series, Style};
     let t: Vec<f64> = samples.iter().map(|s| s.t_s).collect();
     let col = |f: &dyn Fn(&Sample) -> f64| -> Vec<f64> { samples.iter().map(f).collect() };
-    let fig = Figure::new(&sc.name());
-    let fig = match sc.model.kind {
-        ModelKind::Vehicle => fig
-            .with(Plot::new("Path", "x (mm)", "y (mm)").with(Series::from_xy(
-                "centre of mass",
-                &col(&|s| s.x_m * 1e3),
-                &col(&|s| s.y_m * 1e3),
-                crate::svg::Style::Line,
-            )))
-            .with(
-                Plot::new("Speed", "t (s)", "speed (mm/s)").with(Series::from_xy(
-                    "v_h",
-                    &t,
-                    &col(&|s| s.speed_mps * 1e3),
-                    crate::svg::Style::Line,
-                )),
-            )
-            .with(
-                Plot::new("Heading", "t (s)", "heading (deg)").with(Series::from_xy(
-                    "Phi_1",
-                    &t,
-                    &col(&|s| s.heading_rad.to_degrees()),
-                    crate::svg::Style::Line,
-                )),
-            )
-            .with(
-                Plot::new("Drive", "t (s)", "voltage (V)").with(Series::from_xy(
-                    "V",
-                    &t,
-                    &col(&|s| s.voltage_v),
-                    crate::svg::Style::Line,
-                )),
-            ),
-        ModelKind::Cantilever => fig
-            .with(
-                Plot::new("Tip position", "t (s)", "tip (mm)")
-                    .with(Series::from_xy(
-                        "tip x",
-                        &t,
-                        &col(&|s| s.tip.x * 1e3),
-                        crate::svg::Style::Line,
-                    ))
-                    .with(Series::from_xy(
-                        "tip y",
-                        &t,
-                        &col(&|s| s.tip.y * 1e3),
-                        crate::svg::Style::Line,
-                    )),
-            )
-            .with(
-                Plot::new("Moment", "t (s)", "moment (mN m)").with(Series::from_xy(
-                    "u_1",
-                    &t,
-                    &col(&|s| s.moment_nm * 1e3),
-                    crate::svg::Style::Line,
-                )),
-            ),
+    let period_s = 1.0 / frequency_hz.unwrap_or(f64::NAN);
+    let duration_s = t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0);
+    let long = period_s.is_finite() && period_s > 0.0 && duration_s > 10.0 * period_s;
+    // A periodic signal: envelope and stroke average when long, else sample by sample.
+    let periodic = |title: &str, y_label: &str, name: &str, y: &[f64]| -> Vec<Plot> {
+        if !long {
+            return vec![Plot::new(title, "t (s)", y_label).with(Series::from_xy(
+                name,
+                &t,
+                y,
+                Style::Line,
+            ))];
+        }
+        let st = stroke_stats(&t, y, period_s);
+        let overview = Plot::new(
+            &format!("{title}: per stroke of {period_s} s"),
+            "t (s)",
+            y_label,
+        )
+        .with(Series::from_xy("highest", &st.t_s, &st.max, Style::Dashed).with_color("#7f7f7f"))
+        .with(Series::from_xy(
+            &format!("{name}, stroke average"),
+            &st.t_s,
+            &st.mean,
+            Style::Line,
+        ))
+        .with(Series::from_xy("lowest", &st.t_s, &st.min, Style::Dashed).with_color("#7f7f7f"));
+        let from = t.last().copied().unwrap_or(0.0) - 3.0 * period_s;
+        let (zt, zy): (Vec<f64>, Vec<f64>) = t
+            .iter()
+            .zip(y)
+            .filter(|(ti, _)| **ti >= from)
+            .map(|(a, b)| (*a, *b))
+            .unzip();
+        let zoom = Plot::new(&format!("{title}: the last 3 strokes"), "t (s)", y_label)
+            .with(Series::from_xy(name, &zt, &zy, Style::Line));
+        vec![overview, zoom]
     };
+    let mut fig = Figure::new(&sc.name());
+    match sc.model.kind {
+        ModelKind::Vehicle => {
+            fig.push(
+                Plot::new("Path of the centre of mass", "x (mm)", "y (mm)").with(Series::from_xy(
+                    "centre of mass",
+                    &col(&|s| s.x_m * 1e3),
+                    &col(&|s| s.y_m * 1e3),
+                    Style::Line,
+                )),
+            );
+            for p in periodic(
+                "Speed v_h (eq 5.1)",
+                "speed (mm/s)",
+                "forward speed",
+                &col(&|s| s.speed_mps * 1e3),
+            ) {
+                fig.push(p);
+            }
+            for p in periodic(
+                "Heading Phi_1",
+                "heading (deg)",
+                "heading",
+                &col(&|s| s.heading_rad.to_degrees()),
+            ) {
+                fig.push(p);
+            }
+            for p in periodic(
+                "Drive voltage V",
+                "voltage (V)",
+                "drive voltage",
+                &col(&|s| s.voltage_v),
+            ) {
+                fig.push(p);
+            }
+        }
+        ModelKind::Cantilever => {
+            // Tip x (about the strip's length) and tip y (the bending, a thousandth of it)
+            // on one axis would draw the bending as a flat line: one panel each.
+            fig.push(
+                Plot::new("Tip position along the strip, x", "t (s)", "tip x (mm)").with(
+                    Series::from_xy("tip x", &t, &col(&|s| s.tip.x * 1e3), Style::Line),
+                ),
+            );
+            for p in periodic(
+                "Tip deflection, y",
+                "tip y (mm)",
+                "tip deflection",
+                &col(&|s| s.tip.y * 1e3),
+            ) {
+                fig.push(p);
+            }
+            fig.push(
+                Plot::new("Bending moment u_1 (eq 2.3)", "t (s)", "moment (mN m)").with(
+                    Series::from_xy("moment", &t, &col(&|s| s.moment_nm * 1e3), Style::Line),
+                ),
+            );
+        }
+    }
     fig.to_svg()
 }
