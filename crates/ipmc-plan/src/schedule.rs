@@ -286,7 +286,11 @@ impl SpeedSchedule {
                 hi = mid;
             }
         }
-        let (t, v) = profile(hi);
+        let (mut t, v) = profile(hi);
+        // The bisection leaves the end a few ulps short of the span; the span is the
+        // user's number, so end exactly on it (a relative change of ~1e-15).
+        let k = span_s / t[s.len() - 1];
+        t.iter_mut().for_each(|x| *x *= k);
         (t, v, hi, None)
     }
 }

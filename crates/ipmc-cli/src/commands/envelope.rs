@@ -1,7 +1,7 @@
 //! `ipmc envelope [SCENARIO]`: the vehicle's manoeuvring envelope from the model (steady
 //! speed, yaw rate and turning radius against amplitude and bias within the voltage limit
 //! of eq 5.5, the speed lost while turning, the time to establish a turn), computed in
-//! parallel, cached per vehicle, printed and drawn.
+//! parallel, cached per vehicle, printed and drawn. `ipmc plan` plans inside it.
 //!
 //! The cache file is `envelope-<key>.json` in `$IPMC_CACHE_DIR`, else
 //! `$XDG_CACHE_HOME/ipmc`, else `~/.cache/ipmc`, else next to the scenario; the key is a
@@ -37,7 +37,7 @@ Each point of the grid (A = 1 V to the peak in 0.5 V steps, B = 0 to peak - A in
 is the scenario's vehicle swimming straight at (A, 0) for 30 s, then turning at (A, B) for
 40 s; the steady numbers are stroke averages over the last 10 s. Negative biases mirror the
 positive ones. The result is cached (in $IPMC_CACHE_DIR, else $XDG_CACHE_HOME/ipmc, else
-~/.cache/ipmc) and reused until the vehicle changes.")]
+~/.cache/ipmc) and reused by `ipmc plan --vehicle SCENARIO` until the vehicle changes.")]
 pub struct Args {
     /// The vehicle scenario (model, effects, solver, input limit); the embedded tethered
     /// vehicle of Tables 4.1-4.3 when omitted.
