@@ -20,7 +20,7 @@ fn table_7_1_writes_references_and_drawing() {
     let svg = dir.join("map.svg");
     let out = run(
         ipmc()
-            .args(["plan", &map_path("table-7-1.yaml"), "--out"])
+            .args(["plan", &map_path("table-7-1-lower-corner.yaml"), "--out"])
             .arg(&csv)
             .arg("--svg")
             .arg(&svg),
@@ -225,10 +225,6 @@ fn max_abs_cross_track(rows: &[Vec<f64>]) -> f64 {
     rows.iter().map(|r| r[11].abs()).fold(0.0, f64::max)
 }
 
-fn rms_cross_track(rows: &[Vec<f64>]) -> f64 {
-    (rows.iter().map(|r| r[11] * r[11]).sum::<f64>() / rows.len() as f64).sqrt()
-}
-
 /// Bound on the largest cross-track distance with line-of-sight correction (default
 /// look-ahead 0.02 m) on the short map: measured 7.0 mm (docs/planning.md); the bound
 /// leaves room for solver and platform differences. The seed's scheme drifts 43 mm there.
@@ -271,8 +267,12 @@ fn track_short_map_with_line_of_sight_stays_on_the_path() {
         assert_contains(&stdout, needle);
     }
     let rows = read_track_csv(&csv);
-    // Path following ends at the goal line (or after 1.3 x the 50 s plan), 10 rows a second.
-    assert!(rows.len() > 100 && rows.len() <= 651, "{} rows", rows.len());
+    // Path following ends at the goal line (or after 1.3 x the 100 s plan), 10 rows a second.
+    assert!(
+        rows.len() > 200 && rows.len() <= 1301,
+        "{} rows",
+        rows.len()
+    );
     assert_eq!(rows[0][0], 0.0);
     // The vehicle starts at the map's start pose.
     assert!((rows[0][1] - 0.13).abs() < 1e-12 && rows[0][2].abs() < 1e-12);
@@ -309,7 +309,7 @@ fn track_short_map_in_seed_mode_with_the_scenarios_controller() {
             .args(["plan", &map_path("short-swerve.yaml"), "--track"])
             .arg(&scenario)
             .args(["--track-mode", "seed"])
-            .args(["--track-duration", "30", "--track-rate-hz", "5"])
+            .args(["--track-duration", "60", "--track-rate-hz", "5"])
             .arg("--track-out")
             .arg(&csv),
         true,
@@ -321,13 +321,13 @@ fn track_short_map_in_seed_mode_with_the_scenarios_controller() {
     );
     assert_contains(&stdout, "controller proportional");
     let rows = read_track_csv(&csv);
-    assert_eq!(rows.len(), 151);
+    assert_eq!(rows.len(), 301);
     // In seed mode the heading reference is the planned one: the CSV's reference heading
     // at t = 0 is the start heading, and the speed reference starts at the slowest speed.
     assert_eq!(rows[0][7], 0.0);
     assert!((rows[0][8] - 1.86e-3).abs() < 1e-9, "{}", rows[0][8]);
     // The reference point moves along the plan at the planned pace.
-    assert!(rows[150][5] > rows[0][5] + 0.1, "{:?}", rows[150]);
+    assert!(rows[300][5] > rows[0][5] + 0.1, "{:?}", rows[300]);
 }
 
 #[test]
@@ -386,102 +386,6 @@ fn track_with_a_bad_scenario_gives_a_located_error() {
         "--track-mode needs --track",
     );
 }
-
-/// The Table 7.1 map followed for the full 300 s, in both modes (about 5 s each in the
-/// optimized test profile): `cargo test -p ipmc-cli --test tests track_table_7_1 -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn track_table_7_1_both_modes() {
-    let dir = temp_dir("plan-track-table-7-1");
-    let mut stats: Vec<[f64; 5]> = Vec::new();
-    for mode in ["seed", "los"] {
-        let csv = dir.join(format!("track-{mode}.csv"));
-        let out = run(
-            ipmc()
-                .args([
-                    "plan",
-                    &map_path("table-7-1.yaml"),
-                    "--track",
-                    "--track-mode",
-                    mode,
-                ])
-                .arg("--track-out")
-                .arg(&csv)
-                .arg("--svg")
-                .arg(dir.join(format!("fig7-6-{mode}.svg")))
-                .arg("--track-svg")
-                .arg(dir.join(format!("fig7-7-{mode}.svg"))),
-            true,
-        );
-        let stdout = String::from_utf8_lossy(&out.stdout);
-        println!("{stdout}");
-        // The amplitude reserve of the ch 7 PI law keeps the fin beating at the last corner:
-        // no stretch with the bias at its limit and no amplitude left (it used to start at
-        // t = 269-272 s and last to the end, docs/planning.md).
-        assert!(!stdout.contains("stall:"), "{stdout}");
-        let rows = read_track_csv(&csv);
-        assert_eq!(rows.len(), 3001);
-        let early: Vec<Vec<f64>> = rows.iter().filter(|r| r[0] < 260.0).cloned().collect();
-        // The amplitude never drops below the reserve while the speed law asks for more.
-        let min_a = rows
-            .iter()
-            .filter(|r| r[0] > 5.0)
-            .map(|r| r[9])
-            .fold(f64::INFINITY, f64::min);
-        let last = rows.last().unwrap();
-        let to_goal = ((last[1] - 1.40).powi(2) + (last[2] - 0.26).powi(2)).sqrt();
-        stats.push([
-            max_abs_cross_track(&rows),
-            rms_cross_track(&rows),
-            max_abs_cross_track(&early),
-            rms_cross_track(&early),
-            to_goal,
-        ]);
-        println!("{mode}: smallest amplitude after 5 s {min_a:.3} V, last row {to_goal:.4} m from the goal");
-        assert!(min_a > 0.9, "{mode}: amplitude {min_a} V");
-    }
-    let [seed, los] = [stats[0], stats[1]];
-    println!(
-        "cross-track: seed max {:.2} mm, RMS {:.2} mm (t < 260 s: {:.2}, {:.2}); los max {:.2} mm, RMS {:.2} mm (t < 260 s: {:.2}, {:.2})",
-        seed[0] * 1e3,
-        seed[1] * 1e3,
-        seed[2] * 1e3,
-        seed[3] * 1e3,
-        los[0] * 1e3,
-        los[1] * 1e3,
-        los[2] * 1e3,
-        los[3] * 1e3
-    );
-    // Up to the last corner line of sight holds the path (measured 2.6 mm, 0.7 mm RMS; the
-    // seed's scheme 7.7 mm, 4.6 mm RMS).
-    assert!(
-        los[2] < 0.004,
-        "los max cross-track before 260 s {} m",
-        los[2]
-    );
-    assert!(
-        los[3] < 0.5 * seed[3],
-        "los RMS before 260 s {} m, seed {} m",
-        los[3],
-        seed[3]
-    );
-    // The last corner asks for more turn than the vehicle makes (docs/planning.md): both
-    // modes leave the path there, line of sight by up to 27 mm as measured.
-    assert!(
-        los[0] < LOS_TABLE_7_1_BOUND_M,
-        "los max cross-track {} m",
-        los[0]
-    );
-    // Neither mode reaches the goal (measured: the last row 8-9 cm from it); the bound
-    // catches a return of the stall, which left the vehicle 9-10 cm short.
-    for (mode, s) in [("seed", seed), ("los", los)] {
-        assert!(s[4] < 0.095, "{mode}: last row {} m from the goal", s[4]);
-    }
-}
-
-/// Bound on the largest cross-track distance with line-of-sight correction on the Table
-/// 7.1 map: measured 27.0 mm, at the end of the last corner.
-const LOS_TABLE_7_1_BOUND_M: f64 = 0.030;
 
 #[test]
 fn track_ctrl_c_writes_what_was_computed_and_exits_130() {

@@ -8,6 +8,7 @@ mod envelope;
 mod identify;
 mod outputs;
 mod plan;
+mod plan_proof;
 mod simulate;
 mod sweep;
 mod track;

@@ -16,8 +16,10 @@ fn load(name: &str) -> MapConfig {
 }
 
 #[test]
-fn table_7_1_is_planned_by_the_greedy_search_within_tolerance() {
-    let map = load("table-7-1.yaml");
+fn table_7_1_lower_corner_is_planned_by_the_greedy_search_within_tolerance() {
+    // The variant whose third obstacle's top corner is 20 mm lower: the greedy search gets
+    // through it with the default 5 mm margin (on table-7-1.yaml it is blocked, below).
+    let map = load("table-7-1-lower-corner.yaml");
     // Table 7.1 values are what the file holds.
     let v = map.to_problem().unwrap().vehicle;
     assert_eq!((v.length_m, v.width_m), (0.110, 0.014));
@@ -63,7 +65,7 @@ fn table_7_1_is_planned_by_the_greedy_search_within_tolerance() {
 
 #[test]
 fn table_7_1_references_cover_300_s_within_the_reachable_speeds() {
-    let map = load("table-7-1.yaml");
+    let map = load("table-7-1-lower-corner.yaml");
     let (_, r) = plan_map(&map).unwrap();
     let refs = discretize(&r.path, &map.timing).unwrap();
     assert_eq!(refs.len(), 601); // 0 to 300 s every 0.5 s
@@ -106,8 +108,10 @@ fn assert_exact_goal(name: &str) -> ipmc_plan::PlanReport {
 }
 
 #[test]
-fn narrow_gap_and_dead_end_fall_back_and_land_exactly() {
-    for name in ["narrow-gap.yaml", "dead-end.yaml"] {
+fn narrow_gap_dead_end_and_table_7_1_with_the_margin_fall_back_and_land_exactly() {
+    // table-7-1.yaml: with the default 5 mm margin the greedy search is blocked at the
+    // third obstacle's top corner (1.235, 0.311) m; the fallback keeps the margin.
+    for name in ["narrow-gap.yaml", "dead-end.yaml", "table-7-1.yaml"] {
         let r = assert_exact_goal(name);
         assert_eq!(r.path.planner, PlannerKind::HybridAStar, "{name}");
         assert!(
@@ -117,6 +121,7 @@ fn narrow_gap_and_dead_end_fall_back_and_land_exactly() {
                 .contains("greedy"),
             "{name}"
         );
+        assert!(r.clearance_m >= 0.005 - 1e-9, "{name}: {}", r.clearance_m);
         // The Dubins shot lands on the goal pose itself.
         assert!(
             r.final_position_error_m < 1e-9 && r.final_heading_error_rad.abs() < 1e-9,

@@ -275,7 +275,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!(
         "references:    {} samples over {} s, cruise {:.2} mm/s (reachable {:.2} to {:.2} mm/s)",
         refs.len(),
-        refs.last().map_or(0.0, |r| r.t_s),
+        // To the millisecond: a stretched schedule ends at an arbitrary time.
+        (refs.last().map_or(0.0, |r| r.t_s) * 1e3).round() / 1e3,
         cruise * 1e3,
         map.timing.speed_min_mps * 1e3,
         map.timing.speed_max_mps * 1e3

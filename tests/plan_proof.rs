@@ -1,0 +1,180 @@
+//! Issue 13, item 4: on the shipped maps, with the default tethered vehicle and with the
+//! autonomous vehicle (Table 4.4), `ipmc plan MAP --track` either reaches the goal within
+//! 2 cm and 10 deg with the actual body clear of every original obstacle (minimum clearance
+//! > 0, checked with parry2d by the tracker), or refuses the plan up front (exit status 1)
+//! with the reason. Two cases run in the normal suite; the whole matrix is
+//! `cargo test --release -p ipmc-cli --test tests plan_proof -- --ignored --nocapture`.
+
+use std::process::Output;
+
+use crate::util::{ipmc, repo_root};
+
+/// The goal tolerances of the issue.
+const GOAL_M: f64 = 0.02;
+const GOAL_DEG: f64 = 10.0;
+
+/// What one `ipmc plan --track` run came to.
+#[derive(Debug)]
+enum Outcome {
+    /// Exit 1 before tracking, with the reason the planner gave.
+    Refused(String),
+    /// Tracked: distance and heading error to the goal at the end, minimum clearance of
+    /// the actual body to the original obstacles, whether a contact was reported.
+    Tracked {
+        to_goal_m: f64,
+        heading_err_deg: f64,
+        body_clearance_m: f64,
+        contact: bool,
+    },
+}
+
+impl Outcome {
+    fn passes(&self) -> bool {
+        match self {
+            Outcome::Refused(_) => true,
+            Outcome::Tracked {
+                to_goal_m,
+                heading_err_deg,
+                body_clearance_m,
+                contact,
+            } => {
+                *to_goal_m <= GOAL_M
+                    && heading_err_deg.abs() <= GOAL_DEG
+                    && *body_clearance_m > 0.0
+                    && !contact
+            }
+        }
+    }
+}
+
+/// The number before `unit` after `key` on the first line that contains `key`.
+fn number_after(text: &str, key: &str, unit: &str) -> Option<f64> {
+    let line = text.lines().find(|l| l.contains(key))?;
+    let rest = &line[line.find(key)? + key.len()..];
+    rest[..rest.find(unit)?].trim().parse().ok()
+}
+
+fn outcome(map: &str, vehicle: Option<&str>) -> (Outcome, Output) {
+    let root = repo_root();
+    let mut cmd = ipmc();
+    cmd.arg("plan")
+        .arg(root.join("scenarios/maps").join(map))
+        .arg("--track");
+    if let Some(v) = vehicle {
+        cmd.arg(root.join("scenarios").join(v));
+    }
+    let out = cmd.output().expect("ipmc runs");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let o = match out.status.code() {
+        Some(1) => {
+            let reason = stderr
+                .lines()
+                .find(|l| {
+                    l.contains("infeasible") || l.contains("refused") || l.contains("no path")
+                })
+                .unwrap_or_else(|| panic!("{map}: exit 1 without a reason:\n{stderr}"));
+            assert!(
+                !stdout.contains("tracking:"),
+                "{map}: refused after tracking started:\n{stdout}"
+            );
+            Outcome::Refused(reason.to_string())
+        }
+        Some(0) => {
+            // "to the goal 0.0014 m, +2.20 deg" on the tracking's final-pose line.
+            let line = stdout
+                .lines()
+                .find(|l| l.contains("to the goal "))
+                .unwrap_or_else(|| {
+                    panic!(
+                        "{map}: no final pose:
+{stdout}"
+                    )
+                });
+            let tail = &line[line.find("to the goal ").unwrap() + "to the goal ".len()..];
+            let (d, h) = tail.split_once(", ").expect("distance, heading");
+            Outcome::Tracked {
+                to_goal_m: d.trim_end_matches(" m").parse().expect("distance"),
+                heading_err_deg: h.trim_end_matches(" deg").parse().expect("heading"),
+                body_clearance_m: number_after(&stdout, "actual path: body ", " m")
+                    .unwrap_or_else(|| panic!("{map}: no actual clearance:\n{stdout}")),
+                contact: !stdout.contains("collision:     none"),
+            }
+        }
+        c => panic!("{map}: exit {c:?}:\n{stdout}\n{stderr}"),
+    };
+    (o, out)
+}
+
+fn describe(map: &str, vehicle: &str, o: &Outcome) -> String {
+    let verdict = if o.passes() { "ok  " } else { "FAIL" };
+    match o {
+        Outcome::Refused(r) => format!("{verdict} {map:28} {vehicle:10} refused: {r}"),
+        Outcome::Tracked {
+            to_goal_m,
+            heading_err_deg,
+            body_clearance_m,
+            contact,
+        } => format!(
+            "{verdict} {map:28} {vehicle:10} to the goal {:.1} mm, {heading_err_deg:+.1} deg; body clearance {:.1} mm{}",
+            to_goal_m * 1e3,
+            body_clearance_m * 1e3,
+            if *contact { ", CONTACT" } else { "" }
+        ),
+    }
+}
+
+#[test]
+fn narrow_gap_tethered_reaches_the_goal_without_contact() {
+    let (o, _) = outcome("narrow-gap.yaml", None);
+    // Measured: 1.4 mm and +2.2 deg from the goal, the body 4.4 mm from the wall.
+    assert!(
+        o.passes(),
+        "{}",
+        describe("narrow-gap.yaml", "tethered", &o)
+    );
+    assert!(matches!(o, Outcome::Tracked { .. }), "{o:?}");
+}
+
+#[test]
+fn table_7_1_autonomous_is_refused_up_front_with_the_reason() {
+    // The autonomous vehicle's envelope (peak 5 V under the ch 7 PI law) has no settled
+    // course turn above 0.5 mm/s, so no speed covers the map in its span and still turns.
+    let (o, out) = outcome("table-7-1.yaml", Some("autonomous-6v.yaml"));
+    match &o {
+        Outcome::Refused(r) => {
+            assert!(r.contains("infeasible for this vehicle"), "{r}");
+            assert!(r.contains("mm/s"), "{r}");
+        }
+        other => panic!("{other:?}\n{}", String::from_utf8_lossy(&out.stdout)),
+    }
+}
+
+#[test]
+#[ignore = "the full matrix, about 20 s: --ignored --nocapture"]
+fn plan_proof_matrix() {
+    let maps = [
+        "table-7-1.yaml",
+        "table-7-1-lower-corner.yaml",
+        "short-swerve.yaml",
+        "narrow-gap.yaml",
+        "obstacles-50.yaml",
+        "obstacles-100.yaml",
+    ];
+    let vehicles = [
+        ("tethered", None),
+        ("autonomous", Some("autonomous-6v.yaml")),
+    ];
+    let mut lines = Vec::new();
+    let mut failed = 0;
+    for map in maps {
+        for (name, v) in vehicles {
+            let (o, _) = outcome(map, v);
+            failed += usize::from(!o.passes());
+            let line = describe(map, name, &o);
+            println!("{line}");
+            lines.push(line);
+        }
+    }
+    assert_eq!(failed, 0, "{failed} cases fail:\n{}", lines.join("\n"));
+}
