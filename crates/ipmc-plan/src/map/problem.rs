@@ -240,9 +240,26 @@ fn vehicle(
             let k = l.max_curvature_at(mean_speed_mps.max(l.speed_min_mps));
             let r_env = if k > 0.0 { 1.0 / k } else { f64::INFINITY };
             if !r_env.is_finite() {
+                // Say how slow the vehicle must be to turn at all, so the user knows
+                // whether a longer span would do.
+                let fastest_turn = v.turn_limits.as_ref().and_then(|c| {
+                    c.points
+                        .iter()
+                        .filter(|p| p.curvature_per_m > 0.0)
+                        .max_by(|a, b| a.speed_mps.total_cmp(&b.speed_mps))
+                });
+                let hint = match fastest_turn {
+                    Some(p) => format!(
+                        "; it turns only at {:.2} mm/s or slower (radius {:.3} m there): a span {:.0} times longer would be needed",
+                        p.speed_mps * 1e3,
+                        1.0 / p.curvature_per_m,
+                        (mean_speed_mps / p.speed_mps).ceil()
+                    ),
+                    None => "; it turns at no speed of its grid".to_string(),
+                };
                 return Err(PlanError::NoPath {
                     reason: format!(
-                        "infeasible for this vehicle: at the mean speed this map needs ({:.2} mm/s) the envelope allows no turn at all",
+                        "infeasible for this vehicle: at the mean speed this map needs ({:.2} mm/s) the envelope allows no turn at all{hint}",
                         mean_speed_mps * 1e3
                     ),
                 });
