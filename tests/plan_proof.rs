@@ -1,8 +1,8 @@
 //! Issue 13, item 4: on the shipped maps, with the default tethered vehicle and with the
 //! autonomous vehicle (Table 4.4), `ipmc plan MAP --track` either reaches the goal within
-//! 2 cm and 10 deg with the actual body clear of every original obstacle (minimum clearance
-//! > 0, checked with parry2d by the tracker), or refuses the plan up front (exit status 1)
-//! with the reason. Two cases run in the normal suite; the whole matrix is
+//! 2 cm and 10 deg with the actual body clear of every original obstacle (its minimum
+//! clearance, checked with parry2d by the tracker, above 0), or refuses the plan up front
+//! (exit status 1) with the reason. Two cases run in the normal suite; the whole matrix is
 //! `cargo test --release -p ipmc-cli --test tests plan_proof -- --ignored --nocapture`.
 
 use std::process::Output;
