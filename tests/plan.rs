@@ -226,7 +226,8 @@ fn max_abs_cross_track(rows: &[Vec<f64>]) -> f64 {
 }
 
 /// Bound on the largest cross-track distance with line-of-sight correction (default
-/// look-ahead 0.02 m) on the short map: measured 7.0 mm (docs/planning.md); the bound
+/// look-ahead 0.02 m) on the short map: measured 5.2 mm over its 100 s span (13 mm with the
+/// old 50 s span, whose hard braking into the swerve let the tail touch the block); the bound
 /// leaves room for solver and platform differences. The seed's scheme drifts 43 mm there.
 const LOS_SHORT_BOUND_M: f64 = 0.010;
 
@@ -278,7 +279,7 @@ fn track_short_map_with_line_of_sight_stays_on_the_path() {
     assert!((rows[0][1] - 0.13).abs() < 1e-12 && rows[0][2].abs() < 1e-12);
     let max_e = max_abs_cross_track(&rows);
     assert!(max_e < LOS_SHORT_BOUND_M, "max cross-track {max_e} m");
-    // It swims forward and ends near the goal (0.44, 0.0): measured 10 mm short of it.
+    // It swims forward and ends near the goal (0.44, 0.0): measured 1.4 mm from it.
     let last = rows.last().unwrap();
     assert!(
         (last[1] - 0.44).abs() < 0.025 && last[2].abs() < 0.01,
