@@ -93,3 +93,58 @@ pub(super) fn params_of(f: &Fitted, index: usize) -> BTreeMap<String, f64> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tuning run's failure (c): an explanation that removed 97 % of a large gap but
+    /// left 5.8x the noise was named. The bound does not depend on how much was removed:
+    /// what is left must be noise.
+    #[test]
+    fn an_explanation_leaving_a_significant_rest_is_no_name() {
+        let options = DiagnoseOptions::default();
+        let (n_eff, n) = (400.0, 1500.0);
+        let left = 5.8_f64 * 5.8 - 1.0;
+        assert!(left > bound(&options, n_eff, n));
+        // Within the noise: a gap of 1.05x on the same record.
+        assert!(1.05_f64 * 1.05 - 1.0 < bound(&options, n_eff, n));
+    }
+
+    /// With `--baseline` the bound sits above what the calibrated scenario leaves on the
+    /// baseline (the model-form floor): a 1.3x gap is noise above a 1.3x floor, not above
+    /// the statistical bound alone.
+    #[test]
+    fn the_model_form_floor_raises_the_bound_by_its_excess() {
+        let (n_eff, n) = (400.0, 1500.0);
+        let plain = DiagnoseOptions::default();
+        let floored = DiagnoseOptions {
+            floor_gap: 1.3,
+            ..DiagnoseOptions::default()
+        };
+        let gap = 1.3_f64 * 1.3 - 1.0;
+        assert!(gap > bound(&plain, n_eff, n));
+        assert!(gap < bound(&floored, n_eff, n));
+        let d = bound(&floored, n_eff, n) - bound(&plain, n_eff, n);
+        assert!((d - (1.69 - 1.0)).abs() < 1e-12);
+        // A floor below the noise changes nothing.
+        let below = DiagnoseOptions {
+            floor_gap: 1.0,
+            ..DiagnoseOptions::default()
+        };
+        assert_eq!(bound(&below, n_eff, n), bound(&plain, n_eff, n));
+    }
+
+    /// Failure (e) of the issue: two look-alikes that "lost by a hair" were not flagged.
+    /// A difference of 20 noise units is beyond the fixed margin but within two bootstrap
+    /// standard deviations of 15: confusable. With a tight spread (3) it is not.
+    #[test]
+    fn a_difference_within_the_bootstrap_spread_is_confusable() {
+        let options = DiagnoseOptions::default();
+        assert!(!within_evidence(&options, 20.0, 1.0, f64::NAN));
+        assert!(within_evidence(&options, 20.0, 1.0, 15.0));
+        assert!(!within_evidence(&options, 20.0, 1.0, 3.0));
+        // The margin alone still flags near-ties whatever the spread.
+        assert!(within_evidence(&options, 5.0, 1.0, 0.1));
+    }
+}
