@@ -83,6 +83,21 @@ impl Context<'_> {
         )
     }
 
+    /// The noise level of every channel, in SI and display units, for the reports.
+    pub fn channel_noise(&self) -> Vec<crate::report::ChannelNoise> {
+        self.obs
+            .channels
+            .iter()
+            .zip(&self.sigma)
+            .map(|(c, s)| crate::report::ChannelNoise {
+                channel: c.column().into(),
+                sigma: *s,
+                sigma_display: s * c.display_unit().1,
+                unit: c.display_unit().0.into(),
+            })
+            .collect()
+    }
+
     /// Compares `traj` with the record at its best clock offset within the alignment's
     /// window. Every candidate gets its own offset: a model with a gap (a vehicle too
     /// slow) is best aligned at a biased offset, and the right effect must not be judged

@@ -8,7 +8,6 @@
 
 use std::sync::Arc;
 
-use ipmc_model::input::ScheduleSegment;
 use ipmc_model::solver::SolverOptions;
 use ipmc_model::{sim, InputConfig, ModelConfig};
 
@@ -106,23 +105,7 @@ fn steady_speed_map_matches_the_seed_within_25_percent() {
 fn biased_sine_turns_the_vehicle_like_eq_6_5() {
     // A = 3 V with a bias step at t = 10 s (ch 6.1.3), compared with the unbiased run.
     let run = |bias_v: f64| -> Vec<f64> {
-        let input = Arc::new(InputConfig::Schedule {
-            segments: vec![
-                ScheduleSegment {
-                    t_s: 0.0,
-                    amplitude_v: 3.0,
-                    bias_v: 0.0,
-                    frequency_hz: 2.0,
-                },
-                ScheduleSegment {
-                    t_s: 10.0,
-                    amplitude_v: 3.0,
-                    bias_v,
-                    frequency_hz: 2.0,
-                },
-            ],
-            limit_v: 5.0,
-        });
+        let input = Arc::new(InputConfig::bias_step(0.0, 10.0, 3.0, bias_v, 2.0));
         let r = sim::run(
             &ModelConfig::default(),
             vec![],

@@ -35,9 +35,8 @@ use rayon::prelude::*;
 
 use super::align::{align, noise_bound};
 use super::context::Context;
-use super::engine::with_pool;
+use super::engine::{base_runs, with_pool};
 use super::experiment::Experiment;
-use super::report::ChannelNoise;
 use super::screen::null_config;
 use super::{DiagnoseError, DiagnoseOptions, Progress};
 use crate::measure::MeasuredData;
@@ -110,28 +109,7 @@ fn run(
     horizon_s: f64,
 ) -> Result<Calibration, DiagnoseError> {
     let f = exp.frequency_hz();
-    progress.stage("aligning", 2);
-    let (tight, loose) = rayon::join(
-        || {
-            exp.simulate(
-                &[],
-                &options.check_solver,
-                horizon_s,
-                options.trajectory_rate_hz,
-            )
-        },
-        || {
-            exp.simulate(
-                &[],
-                &options.fit_solver,
-                horizon_s,
-                options.trajectory_rate_hz,
-            )
-        },
-    );
-    let (tight, loose) = (tight?, loose?);
-    progress.step();
-    progress.step();
+    let (tight, loose) = base_runs(exp, options, horizon_s, progress)?;
     let aligned = align(data, &tight, f, options, true)?;
     let mut notes = aligned.notes.clone();
     let ctx = Context {
@@ -643,18 +621,7 @@ fn run(
         gap_after: (after / n_held).sqrt(),
         within_noise,
         effects,
-        noise: ctx
-            .obs
-            .channels
-            .iter()
-            .zip(&ctx.sigma)
-            .map(|(c, s)| ChannelNoise {
-                channel: c.column().into(),
-                sigma: *s,
-                sigma_display: s * c.display_unit().1,
-                unit: c.display_unit().0.into(),
-            })
-            .collect(),
+        noise: ctx.channel_noise(),
         iterations,
         simulations: ctx.simulations.load(std::sync::atomic::Ordering::Relaxed),
         wall_s: 0.0,

@@ -27,6 +27,7 @@ mod run;
 mod scoring;
 mod second;
 
+pub(crate) use prepare::base_runs;
 use prepare::prepare_in_pool;
 use run::run;
 

@@ -13,6 +13,24 @@ use crate::screen::{probe_list, Probe};
 use crate::{DiagnoseError, DiagnoseOptions};
 use ipmc_model::effects::{EffectConfig, EffectKind};
 
+/// The scenario as given at the check and the fit tolerances, in parallel: the reference
+/// every candidate's loose run is corrected by (see `context`), shared by the diagnosis
+/// and the calibration.
+pub(crate) fn base_runs(
+    exp: &Experiment,
+    options: &DiagnoseOptions,
+    horizon_s: f64,
+    progress: &dyn Progress,
+) -> Result<(Trajectory, Trajectory), DiagnoseError> {
+    progress.stage("aligning", 2);
+    let run = |solver| exp.simulate(&[], solver, horizon_s, options.trajectory_rate_hz);
+    let (tight, loose) = rayon::join(|| run(&options.check_solver), || run(&options.fit_solver));
+    let (tight, loose) = (tight?, loose?);
+    progress.step();
+    progress.step();
+    Ok((tight, loose))
+}
+
 pub(super) fn prepare_in_pool(
     exp: &Experiment,
     horizon_s: f64,
@@ -21,28 +39,7 @@ pub(super) fn prepare_in_pool(
 ) -> Result<Prepared, DiagnoseError> {
     let threads = rayon::current_num_threads();
     let period = 1.0 / exp.frequency_hz();
-    progress.stage("aligning", 2);
-    let (tight, loose) = rayon::join(
-        || {
-            exp.simulate(
-                &[],
-                &options.check_solver,
-                horizon_s,
-                options.trajectory_rate_hz,
-            )
-        },
-        || {
-            exp.simulate(
-                &[],
-                &options.fit_solver,
-                horizon_s,
-                options.trajectory_rate_hz,
-            )
-        },
-    );
-    let (tight, loose) = (tight?, loose?);
-    progress.step();
-    progress.step();
+    let (tight, loose) = base_runs(exp, options, horizon_s, progress)?;
     let transient_s = options
         .transient_s
         .unwrap_or_else(|| transient_estimate(exp, &tight));

@@ -21,8 +21,7 @@ use crate::localize::{localize, summarize};
 use crate::measure::MeasuredData;
 use crate::refine::{refine, FitSpec, Fitted};
 use crate::report::{
-    Alignment, ChannelGap, ChannelNoise, ChannelTrace, DataSummary, Diagnosis, Report, Runtime,
-    Traces, Verdict,
+    Alignment, ChannelGap, ChannelTrace, DataSummary, Diagnosis, Report, Runtime, Traces, Verdict,
 };
 use crate::screen::{screen, Screened};
 use crate::{DiagnoseError, DiagnoseOptions};
@@ -539,18 +538,7 @@ pub(super) fn run(
             robust_offset_std_s: aligned.robust_offset_std_s,
             window_s: aligned.window_s,
             max_offset_s: options.max_offset_s,
-            noise: ctx
-                .obs
-                .channels
-                .iter()
-                .zip(&ctx.sigma)
-                .map(|(c, s)| ChannelNoise {
-                    channel: c.column().into(),
-                    sigma: *s,
-                    sigma_display: s * c.display_unit().1,
-                    unit: c.display_unit().0.into(),
-                })
-                .collect(),
+            noise: ctx.channel_noise(),
         },
         verdict,
         ranking,

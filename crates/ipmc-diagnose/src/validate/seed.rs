@@ -103,23 +103,7 @@ pub fn seed_cases() -> Result<Vec<SeedCase>, DiagnoseError> {
                 b0 * z.0 + b1 * z.1 + 0.2f64.to_radians() * rng.normal(),
             ));
         }
-        let input = InputConfig::Schedule {
-            segments: vec![
-                ScheduleSegment {
-                    t_s: 0.0,
-                    amplitude_v: 3.0,
-                    bias_v: 0.0,
-                    frequency_hz: 2.0,
-                },
-                ScheduleSegment {
-                    t_s: 10.0,
-                    amplitude_v: 3.0,
-                    bias_v: 0.5,
-                    frequency_hz: 2.0,
-                },
-            ],
-            limit_v: 5.0,
-        };
+        let input = InputConfig::bias_step(0.0, 10.0, 3.0, 0.5, 2.0);
         out.push(SeedCase {
             label: "eq 6.5 (heading, 0.5 V bias at 3 V)".into(),
             experiment: Experiment {

@@ -150,6 +150,28 @@ impl InputConfig {
         }
     }
 
+    /// A sine of `amplitude_v` at `frequency_hz` from `start_s`, whose bias steps from 0 to
+    /// `bias_v` at `step_s` (the heading experiment of ch 6.1.3, eq 6.5: 3 V, 0.5 V from
+    /// 10 s), limited to 5 V.
+    pub fn bias_step(
+        start_s: f64,
+        step_s: f64,
+        amplitude_v: f64,
+        bias_v: f64,
+        frequency_hz: f64,
+    ) -> Self {
+        let segment = |t_s, bias_v| ScheduleSegment {
+            t_s,
+            amplitude_v,
+            bias_v,
+            frequency_hz,
+        };
+        InputConfig::Schedule {
+            segments: vec![segment(start_s, 0.0), segment(step_s, bias_v)],
+            limit_v: 5.0,
+        }
+    }
+
     /// The saturation limit, V.
     pub fn limit_v(&self) -> f64 {
         match self {
@@ -388,23 +410,7 @@ mod tests {
 
     #[test]
     fn schedule_and_series() {
-        let s = InputConfig::Schedule {
-            segments: vec![
-                ScheduleSegment {
-                    t_s: 0.0,
-                    amplitude_v: 3.0,
-                    bias_v: 0.0,
-                    frequency_hz: 2.0,
-                },
-                ScheduleSegment {
-                    t_s: 10.0,
-                    amplitude_v: 3.0,
-                    bias_v: 0.5,
-                    frequency_hz: 2.0,
-                },
-            ],
-            limit_v: 5.0,
-        };
+        let s = InputConfig::bias_step(0.0, 10.0, 3.0, 0.5, 2.0);
         assert!((s.voltage(10.0) - 0.5).abs() < 1e-12);
         assert_eq!(s.breakpoints(), vec![0.0, 10.0]);
         let r = InputConfig::Series {

@@ -171,23 +171,7 @@ mod tests {
         let sine = InputConfig::sine(3.5, 0.0, 2.0);
         let ol = OpenLoop::from_input(&sine, &limits).unwrap();
         assert_eq!(ol.at(5.0).amplitude_v, 3.5);
-        let sched = InputConfig::Schedule {
-            segments: vec![
-                ScheduleSegment {
-                    t_s: 1.0,
-                    amplitude_v: 3.0,
-                    bias_v: 0.0,
-                    frequency_hz: 2.0,
-                },
-                ScheduleSegment {
-                    t_s: 10.0,
-                    amplitude_v: 3.0,
-                    bias_v: 0.5,
-                    frequency_hz: 2.0,
-                },
-            ],
-            limit_v: 5.0,
-        };
+        let sched = InputConfig::bias_step(1.0, 10.0, 3.0, 0.5, 2.0);
         let ol = OpenLoop::from_input(&sched, &limits).unwrap();
         assert_eq!(ol.at(0.5), Setpoint::OFF);
         assert_eq!(ol.at(1.0).amplitude_v, 3.0);
