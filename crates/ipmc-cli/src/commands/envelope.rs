@@ -288,10 +288,18 @@ pub fn print_summary(sc: &Scenario, l: &Loaded) {
         .points
         .iter()
         .map(|p| {
+            // A frontier point is kept for a tighter turn or for a larger heading lead; a
+            // point that holds no steady turn is there for its lead alone.
+            let r = radius_m(p.curvature_per_m);
+            let turn = if r.is_finite() {
+                format!("R {r:.3} m")
+            } else {
+                "no steady turn".to_string()
+            };
             format!(
-                "{:.2} mm/s: R {:.3} m (A {} V, B {} V)",
+                "{:.2} mm/s: {turn}, lead {:.0} deg (A {} V, B {} V)",
                 p.speed_mps * 1e3,
-                radius_m(p.curvature_per_m),
+                p.lead_rad.to_degrees(),
                 p.amplitude_v,
                 p.bias_v
             )
