@@ -370,16 +370,24 @@ obstacles:
     fn unknown_field_inside_a_tagged_section_points_at_the_key() {
         #[derive(Debug, serde::Deserialize)]
         #[serde(deny_unknown_fields)]
-        #[allow(dead_code)]
         struct Doc {
             controller: Tagged,
         }
         #[derive(Debug, serde::Deserialize)]
         #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-        #[allow(dead_code)]
         enum Tagged {
             Pi { speed_gain_v_per_mps: f64 },
         }
+        // The spelled-out key parses into the tagged section.
+        let ok: Doc = parse_yaml(
+            "controller:\n  kind: pi\n  speed_gain_v_per_mps: 3\n",
+            "c.yaml",
+        )
+        .expect("valid section");
+        let Tagged::Pi {
+            speed_gain_v_per_mps,
+        } = ok.controller;
+        assert_eq!(speed_gain_v_per_mps, 3.0);
         let text = "controller:\n  kind: pi\n  speed_gain: 3\n";
         let err = parse_yaml::<Doc>(text, "c.yaml").unwrap_err();
         let d = err.diagnostic().expect("diagnostic");
