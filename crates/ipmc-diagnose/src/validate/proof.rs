@@ -95,6 +95,49 @@ pub struct CaseResult {
 }
 
 impl CaseResult {
+    /// The outcome of `case` from its diagnosis `d` of `data`: the verdict's fields, and
+    /// the shrink the true effects give when simulated in `world` (the record's own model)
+    /// up to `horizon_s` and scored on the diagnosis's held-out blocks.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_diagnosis(
+        case: &Case,
+        world: &Experiment,
+        exp: &Experiment,
+        data: &MeasuredData,
+        options: &DiagnoseOptions,
+        d: &Diagnosis,
+        horizon_s: f64,
+        wall_s: f64,
+        simulations: usize,
+    ) -> Result<Self, DiagnoseError> {
+        let true_shrink_pct = match &case.truth {
+            Truth::Effects(e) => {
+                let traj = world.simulate(
+                    e,
+                    &options.check_solver,
+                    horizon_s,
+                    options.trajectory_rate_hz,
+                )?;
+                let gap = heldout_gap(exp, data, options, d, &traj);
+                100.0 * (1.0 - gap / d.report.verdict.gap_before)
+            }
+            _ => f64::NAN,
+        };
+        let v = &d.report.verdict;
+        Ok(Self {
+            case: case.clone(),
+            verdict: v.effect.clone(),
+            effects: v.effects.clone(),
+            confusable_with: v.confusable_with.clone(),
+            shrink_pct: v.shrink_pct,
+            true_shrink_pct,
+            gap_before: v.gap_before,
+            offset_found_s: d.report.alignment.offset_after_s,
+            wall_s,
+            simulations,
+        })
+    }
+
     /// The verdict names the truth exactly as its first effect (singles), names both
     /// (pairs), says `none` or `unexplained`.
     pub fn correct_strict(&self) -> bool {
@@ -464,27 +507,17 @@ pub fn run_cases(
         let started = Instant::now();
         let d = diagnose_prepared(&exp, prep, &data, &opts, &NoProgress)?;
         let wall_s = started.elapsed().as_secs_f64();
-        let true_shrink_pct = match &case.truth {
-            Truth::Effects(e) => {
-                let traj = exp.simulate(e, &opts.check_solver, horizon, opts.trajectory_rate_hz)?;
-                let gap = heldout_gap(&exp, &data, &opts, &d, &traj);
-                100.0 * (1.0 - gap / d.report.verdict.gap_before)
-            }
-            _ => f64::NAN,
-        };
-        let v = &d.report.verdict;
-        let result = CaseResult {
-            case: case.clone(),
-            verdict: v.effect.clone(),
-            effects: v.effects.clone(),
-            confusable_with: v.confusable_with.clone(),
-            shrink_pct: v.shrink_pct,
-            true_shrink_pct,
-            gap_before: v.gap_before,
-            offset_found_s: d.report.alignment.offset_after_s,
+        let result = CaseResult::from_diagnosis(
+            case,
+            &exp,
+            &exp,
+            &data,
+            &opts,
+            &d,
+            horizon,
             wall_s,
-            simulations: d.report.runtime.simulations - prep.simulations(),
-        };
+            d.report.runtime.simulations - prep.simulations(),
+        )?;
         done(&result);
         Ok(result)
     };

@@ -10,7 +10,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use super::proof::{heldout_gap, render_truth, Case, CaseResult, Truth};
+use super::proof::{render_truth, Case, CaseResult, Truth};
 use super::sampling::{draw_effect, log_uniform, Conditions};
 use super::worlds::MismatchWorld;
 use super::{FinStall, RecordDisturbance, TankSlosh, Withheld};
@@ -348,32 +348,19 @@ pub fn run_one(case: &RandomCase, calibrate: &Calibrate<'_>) -> RandomResult {
         };
         let d = diagnose(&exp, &data, &opts, &NoProgress)?;
         let wall_s = started.elapsed().as_secs_f64();
-        let true_shrink_pct = match &case.case.truth {
-            Truth::Effects(e) => {
-                let horizon = crate::horizon_for(&exp, &data, &opts);
-                let traj =
-                    world.simulate(e, &opts.check_solver, horizon, opts.trajectory_rate_hz)?;
-                let gap = heldout_gap(&exp, &data, &opts, &d, &traj);
-                100.0 * (1.0 - gap / d.report.verdict.gap_before)
-            }
-            _ => f64::NAN,
-        };
-        let v = &d.report.verdict;
-        Ok((
-            CaseResult {
-                case: case.case.clone(),
-                verdict: v.effect.clone(),
-                effects: v.effects.clone(),
-                confusable_with: v.confusable_with.clone(),
-                shrink_pct: v.shrink_pct,
-                true_shrink_pct,
-                gap_before: v.gap_before,
-                offset_found_s: d.report.alignment.offset_after_s,
-                wall_s,
-                simulations: d.report.runtime.simulations,
-            },
-            calibrated,
-        ))
+        let horizon = crate::horizon_for(&exp, &data, &opts);
+        let result = CaseResult::from_diagnosis(
+            &case.case,
+            &world,
+            &exp,
+            &data,
+            &opts,
+            &d,
+            horizon,
+            wall_s,
+            d.report.runtime.simulations,
+        )?;
+        Ok((result, calibrated))
     })();
     match outcome {
         Ok((result, calibrated)) => RandomResult {
