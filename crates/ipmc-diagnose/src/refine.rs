@@ -1,9 +1,9 @@
 //! Full nonlinear fits of candidate effects with the shared Levenberg-Marquardt
-//! (`fit::levenberg_marquardt`): every residual evaluation is a simulation of the
-//! scenario with the candidate (loose tolerances, bias-corrected, see `context`), compared
-//! with the training blocks at its own best clock offset (the offset is concentrated out
-//! of the fit: a grid and golden-section search per evaluation, which costs no
-//! simulation).
+//! (`fit::levenberg_marquardt_par`, the Jacobian's columns simulated in parallel): every
+//! residual evaluation is a simulation of the scenario with the candidate (loose
+//! tolerances, bias-corrected, see `context`), compared with the training blocks; the
+//! clock offset is fitted with the parameters as a nuisance parameter (its Jacobian
+//! column is the trajectory's time derivative, which costs no simulation).
 //!
 //! Parameters are fitted in units of their probe strength (`x / probe`), so every internal
 //! coordinate is of order one and a forward-difference step of 3 % is a 3 % change of the
@@ -18,7 +18,9 @@ use std::collections::BTreeMap;
 use super::context::{Context, Evaluated};
 use super::DiagnoseError;
 use crate::measure::Trajectory;
-use ipmc_fit::{levenberg_marquardt, Difference, FitError, LmOptions, Param};
+use std::sync::Mutex;
+
+use ipmc_fit::{levenberg_marquardt_par, Difference, FitError, LmOptions, Param};
 use ipmc_model::effects::{EffectConfig, EffectKind, FitParameter, ParameterScale};
 
 /// What to fit: effects with starting entries, and which of their fields move.
@@ -152,10 +154,11 @@ pub fn refine(ctx: &Context<'_>, spec: &FitSpec) -> Result<Fitted, DiagnoseError
     // window (so that a start at its edge keeps a measurable derivative).
     let (wlo, whi) = (ctx.offset_window_s.0 - 0.5, ctx.offset_window_s.1 + 0.5);
     params.push(Param::free("clock_offset_s", 0.0).with_scale(0.05));
-    let cache = std::cell::RefCell::new(TrajectoryCache {
+    // Shared by the Jacobian's columns, which are simulated in parallel.
+    let cache = Mutex::new(TrajectoryCache {
         entries: vec![(start_x.clone(), start_traj)],
     });
-    let last_failure: std::cell::RefCell<Option<DiagnoseError>> = std::cell::RefCell::new(None);
+    let last_failure: Mutex<Option<DiagnoseError>> = Mutex::new(None);
     let options = LmOptions {
         max_iterations: 8,
         ftol: 1e-3,
@@ -166,12 +169,14 @@ pub fn refine(ctx: &Context<'_>, spec: &FitSpec) -> Result<Fitted, DiagnoseError
         initial_damping: 1e-2,
     };
     let trajectory_at = |x: &[f64]| -> Result<std::sync::Arc<Trajectory>, DiagnoseError> {
-        if let Some(t) = cache.borrow().get(x) {
+        if let Some(t) = cache.lock().ok().and_then(|c| c.get(x)) {
             return Ok(t);
         }
         let t = std::sync::Arc::new(ctx.run_loose(&apply(x))?);
         ctx.tick();
-        cache.borrow_mut().put(x.to_vec(), t.clone());
+        if let Ok(mut c) = cache.lock() {
+            c.put(x.to_vec(), t.clone());
+        }
         Ok(t)
     };
     let fit_from = |x0: &[f64], offset0: f64, options: &LmOptions| {
@@ -179,12 +184,14 @@ pub fn refine(ctx: &Context<'_>, spec: &FitSpec) -> Result<Fitted, DiagnoseError
         for (p, v) in ps.iter_mut().zip(x0) {
             p.initial = *v;
         }
-        let out = levenberg_marquardt(&ps, train.len(), options, |x, r| {
+        let out = levenberg_marquardt_par(&ps, train.len(), options, |x, r| {
             let traj = match trajectory_at(&x[..k]) {
                 Ok(t) => t,
                 Err(e) => {
                     let msg = e.to_string();
-                    *last_failure.borrow_mut() = Some(e);
+                    if let Ok(mut f) = last_failure.lock() {
+                        *f = Some(e);
+                    }
                     return Err(msg);
                 }
             };
@@ -253,7 +260,7 @@ pub fn refine(ctx: &Context<'_>, spec: &FitSpec) -> Result<Fitted, DiagnoseError
         outcome = o;
         offset0 = off0;
     }
-    let last_failure = last_failure.into_inner();
+    let last_failure = last_failure.into_inner().ok().flatten();
     let mut notes = Vec::new();
     let mut offset_std_s = f64::NAN;
     let (x, std_errors) = match outcome {
