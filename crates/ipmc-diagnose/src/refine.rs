@@ -3,7 +3,7 @@
 //! residual evaluation is a simulation of the scenario with the candidate (loose
 //! tolerances, bias-corrected, see `context`), compared with the training blocks; the
 //! clock offset is fitted with the parameters as a nuisance parameter (its Jacobian
-//! column is the trajectory's time derivative, which costs no simulation).
+//! column shifts the cached trajectory in time, which costs no simulation).
 //!
 //! Parameters are fitted in units of their probe strength (`x / probe`), so every internal
 //! coordinate is of order one and a forward-difference step of 3 % is a 3 % change of the
