@@ -101,6 +101,17 @@ pub struct Args {
     /// document comes from the reporting seeds only.
     #[arg(long, requires = "validate")]
     pub tuning: bool,
+    /// With `--validate`: re-run only the records with these seeds (comma separated, as the
+    /// document's `seed` column lists them), e.g. to look again at a failed record; the
+    /// document then has only them and no seed-curve or benchmark section, and goes to
+    /// diagnose-validation-records.md unless `--validation-out` is given.
+    #[arg(
+        long,
+        requires = "validate",
+        value_delimiter = ',',
+        value_name = "SEEDS"
+    )]
+    pub records: Vec<u64>,
     /// What the scenario's experiment can tell apart, without a record: detectability,
     /// isolability matrix and the next input for each confusable group.
     #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["validate", "real"])]

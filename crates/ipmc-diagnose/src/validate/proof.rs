@@ -20,6 +20,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use super::{TankSlosh, Withheld};
+use crate::align::noise_bound;
 use crate::engine::{diagnose_prepared, prepare};
 use crate::measure::{render, MeasureSpec, MeasuredData, Trajectory};
 use crate::observations::Observations;
@@ -88,6 +89,13 @@ pub struct CaseResult {
     pub gap_before: f64,
     /// The clock offset found with the verdict's effects, s.
     pub offset_found_s: f64,
+    /// The robust (gain- and trend-free) offset of the alignment, s.
+    pub robust_offset_s: f64,
+    /// For a pair: per member, whether the record shows it beside the other, i.e. the
+    /// other member alone at its true value leaves a held-out excess above the noise
+    /// bound (empty otherwise). A pair whose smaller member is invisible cannot be told
+    /// from its larger member by any diagnosis.
+    pub members_visible: Vec<bool>,
     /// Wall-clock time of the diagnosis, s.
     pub wall_s: f64,
     /// Simulations of the diagnosis (beyond the shared preparation).
@@ -110,15 +118,27 @@ impl CaseResult {
         wall_s: f64,
         simulations: usize,
     ) -> Result<Self, DiagnoseError> {
+        let simulate = |e: &[EffectConfig]| {
+            world.simulate(
+                e,
+                &options.check_solver,
+                horizon_s,
+                options.trajectory_rate_hz,
+            )
+        };
+        let mut members_visible = Vec::new();
         let true_shrink_pct = match &case.truth {
             Truth::Effects(e) => {
-                let traj = world.simulate(
-                    e,
-                    &options.check_solver,
-                    horizon_s,
-                    options.trajectory_rate_hz,
-                )?;
-                let gap = heldout_gap(exp, data, options, d, &traj);
+                let traj = simulate(e)?;
+                let gap = heldout_gap(exp, data, options, d, &traj).0;
+                if e.len() == 2 {
+                    for i in 0..2 {
+                        let other = simulate(std::slice::from_ref(&e[1 - i]))?;
+                        let (g, n_held, n_all) = heldout_gap(exp, data, options, d, &other);
+                        let excess = g * g - 1.0;
+                        members_visible.push(excess > noise_bound(n_held as f64, n_all as f64));
+                    }
+                }
                 100.0 * (1.0 - gap / d.report.verdict.gap_before)
             }
             _ => f64::NAN,
@@ -133,6 +153,8 @@ impl CaseResult {
             true_shrink_pct,
             gap_before: v.gap_before,
             offset_found_s: d.report.alignment.offset_after_s,
+            robust_offset_s: d.report.alignment.robust_offset_s,
+            members_visible,
             wall_s,
             simulations,
         })
@@ -152,6 +174,27 @@ impl CaseResult {
                 a == b
             }
             _ => self.verdict == t[0],
+        }
+    }
+
+    /// For a pair: every member the record shows (`members_visible`) is named or in the
+    /// flagged group (`none` is right when it shows neither). False for other truths.
+    pub fn visible_members_found(&self) -> bool {
+        if self.members_visible.len() != 2 {
+            return false;
+        }
+        let t = self.case.truth_names();
+        let named: Vec<&String> = self.effects.iter().chain(&self.confusable_with).collect();
+        let visible: Vec<&String> = t
+            .iter()
+            .zip(&self.members_visible)
+            .filter(|(_, v)| **v)
+            .map(|(n, _)| n)
+            .collect();
+        if visible.is_empty() {
+            self.verdict == "none"
+        } else {
+            visible.iter().all(|n| named.contains(n))
         }
     }
 
@@ -313,14 +356,15 @@ pub fn render_truth(
 }
 
 /// The held-out gap (noise units) of a trajectory against `data`, with the split and the
-/// noise levels of a diagnosis report (the true model's gap, for the true shrink).
+/// noise levels of a diagnosis report (the true model's gap, for the true shrink), with
+/// the numbers of held-out and of all values.
 pub fn heldout_gap(
     exp: &Experiment,
     data: &MeasuredData,
     options: &DiagnoseOptions,
     d: &Diagnosis,
     traj: &Trajectory,
-) -> f64 {
+) -> (f64, usize, usize) {
     let f = exp.frequency_hz();
     let (start, end) = data.span_s();
     let max_dt = data
@@ -344,7 +388,11 @@ pub fn heldout_gap(
         .iter()
         .map(|&i| (raw[i] / sigma[obs.ch[i]]).powi(2))
         .sum();
-    (ssr / held.len().max(1) as f64).sqrt()
+    (
+        (ssr / held.len().max(1) as f64).sqrt(),
+        held.len(),
+        obs.len(),
+    )
 }
 
 /// How large a validation run is.

@@ -380,6 +380,8 @@ pub fn run_one(case: &RandomCase, calibrate: &Calibrate<'_>) -> RandomResult {
                 true_shrink_pct: f64::NAN,
                 gap_before: f64::NAN,
                 offset_found_s: f64::NAN,
+                robust_offset_s: f64::NAN,
+                members_visible: Vec::new(),
                 wall_s: started.elapsed().as_secs_f64(),
                 simulations: 0,
             },

@@ -143,6 +143,13 @@ pub struct Summary {
     pub pairs_group: Count,
     /// Pairs: both named.
     pub pairs_both: Count,
+    /// Pairs whose two members are both visible beside each other (k of all pairs).
+    pub pairs_visible: Count,
+    /// Over the pairs with both members visible: both named or in their groups.
+    pub visible_pairs_group: Count,
+    /// Over the pairs with a member the record does not show: what it shows is named or
+    /// in the flagged group (`none` when it shows neither).
+    pub hidden_pairs_found: Count,
     /// Clock offset within 0.1 s (every record but the out-of-catalog ones).
     pub offset_within: Count,
     /// Diagnoses that failed with an error.
@@ -194,6 +201,14 @@ pub fn summarize(results: &[RandomResult]) -> Summary {
     let pairs = fam(Family::Pair);
     s.pairs_group = Count::of(&pairs, |r| r.result.correct_group());
     s.pairs_both = Count::of(&pairs, |r| r.result.correct_strict());
+    let both_visible = |r: &RandomResult| {
+        r.result.members_visible.len() == 2 && r.result.members_visible.iter().all(|v| *v)
+    };
+    s.pairs_visible = Count::of(&pairs, |r| both_visible(r));
+    let (visible, hidden): (Vec<&RandomResult>, Vec<&RandomResult>) =
+        pairs.iter().copied().partition(|r| both_visible(r));
+    s.visible_pairs_group = Count::of(&visible, |r| r.result.correct_group());
+    s.hidden_pairs_found = Count::of(&hidden, |r| r.result.visible_members_found());
     let aligned: Vec<&RandomResult> = results
         .iter()
         .filter(|r| r.random.family != Family::OutOfCatalog)

@@ -48,7 +48,20 @@ fn fmt_verdict(r: &RandomResult) -> String {
     } else {
         " (miss)"
     };
-    format!("{v}{mark}")
+    // A pair member the record does not show beside the other (see `members_visible`).
+    let hidden: Vec<String> = res
+        .case
+        .truth_names()
+        .into_iter()
+        .zip(&res.members_visible)
+        .filter(|(_, v)| !**v)
+        .map(|(n, _)| n)
+        .collect();
+    if hidden.is_empty() {
+        format!("{v}{mark}")
+    } else {
+        format!("{v}{mark} (not shown: {})", hidden.join(", "))
+    }
 }
 
 fn single_rows(
@@ -255,9 +268,15 @@ pub(super) fn document(
     let s: Summary = summarize(results);
     let mut o = String::new();
     let cmd = format!(
-        "ipmc diagnose --validate{}{}",
+        "ipmc diagnose --validate{}{}{}",
         if args.quick { " --quick" } else { "" },
-        if args.tuning { " --tuning" } else { "" }
+        if args.tuning { " --tuning" } else { "" },
+        if args.records.is_empty() {
+            String::new()
+        } else {
+            let seeds: Vec<String> = args.records.iter().map(u64::to_string).collect();
+            format!(" --records {}", seeds.join(","))
+        }
     );
     let _ = writeln!(o, "# Validation of `ipmc diagnose` on randomized records\n");
     let _ = writeln!(
@@ -289,7 +308,7 @@ pub(super) fn document(
     let _ = writeln!(o, "- **Diagnosis**: `ipmc diagnose` with its defaults on the scenario (ipmc's default model with the record's drive), the whole catalog, one thread per record, {} records at a time. Mismatch-world records: a baseline record of the same world and conditions without effect (its own noise) is rendered first; {} of {world_n} were calibrated on it before the diagnosis{}.",
         config.concurrent, calibrated,
         if calibrated < world_n { " (the others were diagnosed against the uncalibrated scenario: the calibration step was not available to this build)" } else { "" });
-    let _ = writeln!(o, "- **Truth's shrink**: the true effects at their true values simulated in the record's own world, scored on the diagnosis's held-out blocks with its noise levels.");
+    let _ = writeln!(o, "- **Truth's shrink**: the true effects at their true values simulated in the record's own world, scored on the diagnosis's held-out blocks with its noise levels. A pair's member *shows* in the record when the other member alone, at its true value, leaves a held-out excess above the noise bound (`align::noise_bound` with every held-out value counted as independent, which makes the bound narrower and the test stricter than the diagnosis's own); a member that does not show cannot be told from its partner by any diagnosis of that record, so the pairs target is counted on pairs whose members both show and the others are reported apart.");
     let _ = writeln!(o, "- **Machine**: 2 cores shared with other work ({load}); {} records in {:.0} s wall, {:.1} s per record on average; {} diagnoses failed with an error.\n",
         results.len(), matrix_s, s.mean_wall_s, s.errors.k);
     let _ = writeln!(o, "## Results against the targets of issue 10\n");
@@ -310,7 +329,8 @@ pub(super) fn document(
         pct(s.withheld_named),
         verdict_of(s.unexplained, Some(90.0), None)
     );
-    let _ = writeln!(o, "| **pairs: both named or in their flagged groups** | {} (both named exactly: {}) | >= 60 % | {} |", pct(s.pairs_group), pct(s.pairs_both), verdict_of(s.pairs_group, Some(60.0), None));
+    let _ = writeln!(o, "| **pairs whose members both show: both named or in their flagged groups** | {} (all pairs: {}; both named exactly: {}; both members show on {}) | >= 60 % | {} |", pct(s.visible_pairs_group), pct(s.pairs_group), pct(s.pairs_both), pct(s.pairs_visible), verdict_of(s.visible_pairs_group, Some(60.0), None));
+    let _ = writeln!(o, "| pairs with a member the record does not show (the other member alone at its true value leaves only noise): the shown member named or in the group | {} | reported separately | |", pct(s.hidden_pairs_found));
     let _ = writeln!(
         o,
         "| **clock offset within 0.1 s** | {} | >= 95 % | {} |",

@@ -60,6 +60,7 @@ fn parse_stat_cpu_s(text: &str) -> Option<f64> {
 fn out_path(args: &Args) -> std::path::PathBuf {
     match &args.validation_out {
         Some(p) => p.clone(),
+        None if !args.records.is_empty() => "diagnose-validation-records.md".into(),
         None if args.tuning => "diagnose-validation-tuning.md".into(),
         None => "docs/diagnose-validation.md".into(),
     }
@@ -76,7 +77,23 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     } else {
         RandomConfig::reporting(args.quick)
     };
-    let cases = random_cases(&config);
+    let mut cases = random_cases(&config);
+    if !args.records.is_empty() {
+        let seeds: Vec<u64> = cases.iter().map(|c| c.case.seed).collect();
+        if let Some(bad) = args.records.iter().find(|s| !seeds.contains(s)) {
+            anyhow::bail!(
+                "--records: no record has seed {bad}; this matrix has seeds {}..={}{}",
+                seeds.first().copied().unwrap_or(0),
+                seeds.last().copied().unwrap_or(0),
+                if args.tuning {
+                    ""
+                } else {
+                    " (add --tuning for the tuning seeds)"
+                }
+            );
+        }
+        cases.retain(|c| args.records.contains(&c.case.seed));
+    }
     let total = cases.len();
     let bar = Progress::new(total as u64, "validating (records)");
     let count = AtomicUsize::new(0);
@@ -115,7 +132,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             if log_lines {
                 let res = &r.result;
                 eprintln!(
-                "[{k}/{total}] {:.0} s  {} | {} (seed {}) -> {}{} shrink {:.1} % (true {:.1} %), offset {:+.2} (found {:+.2}), {:.1} s{}",
+                "[{k}/{total}] {:.0} s  {} | {} (seed {}) -> {}{} shrink {:.1} % (true {:.1} %), offset {:+.2} (found {:+.2}, robust {:+.2}), {:.1} s{}",
                 started.elapsed().as_secs_f64(),
                 res.case.label,
                 r.random.conditions.describe(),
@@ -126,6 +143,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 res.true_shrink_pct,
                 res.case.offset_s,
                 res.offset_found_s,
+                res.robust_offset_s,
                 res.wall_s,
                 r.error.as_ref().map(|e| format!(" ERROR {e}")).unwrap_or_default()
             );
@@ -144,7 +162,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
     );
     let mut extras = String::new();
-    if !interrupted && !args.tuning {
+    if !interrupted && !args.tuning && args.records.is_empty() {
         extras = seed_and_bench(&started, log_lines)?;
     }
     let doc = document(
