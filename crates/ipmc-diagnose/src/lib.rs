@@ -57,6 +57,7 @@ mod spectrum;
 mod split;
 #[cfg(test)]
 mod stage_tests;
+mod start_pose;
 mod stats;
 pub mod validate;
 mod whiteness;

@@ -38,6 +38,14 @@ pub struct DiagnoseOptions {
     /// standard deviations of that difference are confusable too (the record cannot
     /// order them). Default 2.
     pub confusable_z: f64,
+    /// A record whose pose (x, y or heading) at the drive's start differs from the
+    /// scenario's start at rest with a likelihood-ratio statistic (chi-square, one degree
+    /// of freedom) above this is `unexplained` whatever fits it:
+    /// no dynamics effect moves the vehicle before the drive does, so the camera's frame,
+    /// the start pose, a current or the tracker is off (`start_pose`). Default 25 (5 standard
+    /// errors): a false alarm on white noise in about one of 1 700 000 channels, so that only such an error,
+    /// not noise or what an effect leaves, trips it. Infinity turns the check off.
+    pub start_chi2: f64,
     /// Fraction of the excess gap (above noise) a fitted candidate must remove for the
     /// search to stop widening (more candidates are fitted while the best leaves more).
     /// The verdict itself names effects only when what they leave is within the noise
@@ -93,6 +101,7 @@ impl Default for DiagnoseOptions {
             p_threshold: 0.05,
             confusable_margin: 6.0,
             confusable_z: 2.0,
+            start_chi2: 25.0,
             explained_fraction: 0.95,
             floor_gap: 1.0,
             bootstrap: 400,
@@ -155,6 +164,13 @@ impl DiagnoseOptions {
         }
         if !(self.confusable_z >= 0.0 && self.confusable_z.is_finite()) {
             return bad("confusable_z", self.confusable_z, "must be zero or more");
+        }
+        if self.start_chi2.is_nan() || self.start_chi2 <= 0.0 {
+            return bad(
+                "start_chi2",
+                self.start_chi2,
+                "must be more than zero (infinity: off)",
+            );
         }
         if !(self.floor_gap >= 1.0 && self.floor_gap.is_finite()) {
             return bad(

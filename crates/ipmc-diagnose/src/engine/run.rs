@@ -343,7 +343,35 @@ pub(super) fn run(
             100.0 * ((base_held - s.heldout_ssr) / (base_held - n_held).max(1e-9)).clamp(0.0, 1.0)
         )
     });
-    let (effect, effects, summary, partial) = if selected.is_empty() {
+    // The record's pose at the drive's start, against what the selection (or the scenario)
+    // leaves: a frame error no dynamics effect can make (`start_pose`).
+    let start_off: Vec<String> = crate::start_pose::start_errors(
+        &ctx.obs,
+        &final_eval.raw,
+        &ctx.sigma,
+        final_eval.offset_s,
+        f,
+    )
+    .into_iter()
+    .filter(|e| e.chi2 > options.start_chi2)
+    .map(|e| e.describe())
+    .collect();
+    let (effect, effects, summary, partial) = if !start_off.is_empty() {
+        (
+            "unexplained".to_string(),
+            vec![],
+            format!(
+                "the record does not start at the scenario's initial pose ({}): no dynamics effect moves the vehicle before the drive does, so the camera's frame (rotation, scale, origin) or the start pose is off; align the camera with the tank or set the scenario's initial pose{}",
+                start_off.join(", "),
+                if selected_names.is_empty() {
+                    String::new()
+                } else {
+                    format!("; {} fits the rest", selected_names.join(" + "))
+                }
+            ),
+            partial,
+        )
+    } else if selected.is_empty() {
         if baseline_significant {
             (
                 "unexplained".to_string(),
