@@ -62,8 +62,29 @@ impl Candidate {
         format!("{}.{}", self.kind.name(), self.param.field)
     }
 
-    fn bounds_ln(&self) -> (f64, f64) {
-        (self.param.lower.ln(), self.param.upper.ln())
+    /// The fit's coordinate range: `ln(factor)` for a factor, the value less its null
+    /// for a linear parameter (`head_drag_law`'s fraction).
+    fn bounds(&self) -> (f64, f64) {
+        (
+            self.param.coordinate(self.param.lower),
+            self.param.coordinate(self.param.upper),
+        )
+    }
+
+    /// The field's value at coordinate `u`, inside its physical range.
+    fn value_at(&self, u: f64) -> f64 {
+        self.param
+            .value(u)
+            .clamp(self.param.lower, self.param.upper)
+    }
+
+    /// The standard error of the value from that of the coordinate (the delta method
+    /// for a factor).
+    fn value_std(&self, u: f64, se_u: f64) -> f64 {
+        match self.param.scale {
+            ParameterScale::Log => self.value_at(u) * se_u,
+            _ => se_u,
+        }
     }
 }
 
@@ -137,7 +158,7 @@ fn run(
         let Some(p) = params
             .first()
             .copied()
-            .filter(|p| params.len() == 1 && p.scale == ParameterScale::Log && p.null == 1.0)
+            .filter(|_| parameter_mismatches().contains(&k))
         else {
             return Err(DiagnoseError::Option {
                 field: "kinds".into(),
@@ -158,7 +179,7 @@ fn run(
             Err(why) => parameters.push(CalibratedParameter {
                 effect: k.name().into(),
                 field: p.field.into(),
-                value: 1.0,
+                value: p.null,
                 std_error: f64::NAN,
                 marginal_std_error: f64::NAN,
                 status: ParameterStatus::NotApplicable,
@@ -176,7 +197,7 @@ fn run(
             .map(|(&j, &uj)| {
                 let c = &cands[j];
                 let mut cfg = null_config(c.kind, &c.kind.default_config());
-                cfg.set(c.param.field, uj.exp().clamp(c.param.lower, c.param.upper));
+                cfg.set(c.param.field, c.value_at(uj));
                 cfg
             })
             .collect()
@@ -208,7 +229,7 @@ fn run(
                 .into_par_iter()
                 .map(|j| {
                     let mut up = u.to_vec();
-                    let (lo, hi) = cands[set[j]].bounds_ln();
+                    let (lo, hi) = cands[set[j]].bounds();
                     let h = if up[j] + calib.step_ln > hi {
                         -calib.step_ln
                     } else {
@@ -384,7 +405,7 @@ fn run(
                         };
                         let mut ut = u.clone();
                         for (k, jj) in kept.iter().enumerate() {
-                            let (lo, hi) = cands[*jj].bounds_ln();
+                            let (lo, hi) = cands[*jj].bounds();
                             ut[k] = (u[k] + step[k].clamp(-0.7, 0.7)).clamp(lo, hi);
                         }
                         let dt = (d + step[kept.len()].clamp(-0.2, 0.2)).clamp(wlo, whi);
@@ -541,12 +562,12 @@ fn run(
         let c = &cands[j];
         let (st, note, value, se) = match kept.iter().position(|&o| o == j) {
             Some(k) => {
-                let v = u[k].exp().clamp(c.param.lower, c.param.upper);
+                let v = c.value_at(u[k]);
                 let se_ln = cov
                     .as_ref()
                     .map(|m| m[(k, k)].max(0.0).sqrt())
                     .unwrap_or(f64::NAN);
-                let (lo, hi) = c.bounds_ln();
+                let (lo, hi) = c.bounds();
                 let at_bound = u[k] <= lo + 0.01 || u[k] >= hi - 0.01;
                 if at_bound {
                     notes.push(format!(
@@ -562,14 +583,14 @@ fn run(
                     },
                     c.kind.summary().to_string(),
                     v,
-                    v * se_ln,
+                    c.value_std(u[k], se_ln),
                 )
             }
             None => {
                 let (st, note) = status[j]
                     .clone()
                     .unwrap_or((ParameterStatus::NotMeasurable, String::new()));
-                (st, note, 1.0, f64::NAN)
+                (st, note, c.param.null, f64::NAN)
             }
         };
         parameters.push(CalibratedParameter {

@@ -5,17 +5,22 @@
 use serde::Serialize;
 
 use crate::report::ChannelNoise;
-use ipmc_model::effects::{EffectConfig, EffectKind, ParameterScale};
+use ipmc_model::effects::{EffectConfig, EffectKind, EnergyClass, ParameterScale};
 
-/// The catalog's parameter mismatches: the effects whose only fitted parameter is a factor
-/// on a base parameter of the model (off at 1).
+/// The catalog's parameter mismatches: the effects with one fitted parameter that is a
+/// factor on a base parameter of the model (off at 1), or that changes a base parameter's
+/// law (the energetic class `Parameter`, e.g. `head_drag_law`'s blend of eq 4.20 with a
+/// constant, off at 0).
 pub fn parameter_mismatches() -> Vec<EffectKind> {
     EffectKind::ALL
         .iter()
         .copied()
         .filter(|k| {
             let p = k.fit_parameters();
-            p.len() == 1 && p[0].scale == ParameterScale::Log && p[0].null == 1.0
+            p.len() == 1
+                && ((p[0].scale == ParameterScale::Log && p[0].null == 1.0)
+                    || (k.energy_class() == EnergyClass::Parameter
+                        && p[0].scale == ParameterScale::Linear))
         })
         .collect()
 }
@@ -83,9 +88,11 @@ pub struct CalibratedParameter {
     pub effect: String,
     /// Its field (`factor`).
     pub field: String,
-    /// Calibrated value relative to the scenario (1 = unchanged).
+    /// Calibrated value relative to the scenario (its null = unchanged: 1 for a factor,
+    /// 0 for `head_drag_law`'s fraction).
     pub value: f64,
-    /// Standard error of `value` (delta method from `ln`), NaN when not fitted.
+    /// Standard error of `value` (for a factor by the delta method from `ln`), NaN when
+    /// not fitted.
     pub std_error: f64,
     /// Standard error it would have alone with the clock offset (its sensitivity), same
     /// units as `value`.
