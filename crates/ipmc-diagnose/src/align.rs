@@ -13,7 +13,8 @@
 //! mismatch does not move: the motion onset at the drive's start, the phase of the
 //! (aliased) flapping, the instants of the input's steps, and a voltage or current channel
 //! when the rig records one (the drive itself). Its uncertainty is the curvature of that
-//! cost, `sigma_d^2 = 2 s^2 / cost''`, with `s^2` the cost per degree of freedom.
+//! cost, a profile `-2 ln L` with the misfit variance estimated per channel:
+//! `sigma_d^2 = 2 / cost''`.
 //!
 //! The scenario's own offset and every candidate's are then searched (raw least squares)
 //! only in a window of one and a quarter drive periods around the robust offset (wider if
@@ -288,7 +289,7 @@ pub(crate) fn robust_offset(
     let d0 = costs[kb].0;
     let hf = 0.25 * h;
     let c = |d: f64| robust_cost(obs, traj, sigma, d);
-    let (cm, dof) = c(d0);
+    let (cm, _) = c(d0);
     let (c_lo, _) = c(d0 - hf);
     let (c_hi, _) = c(d0 + hf);
     let curv = (c_lo - 2.0 * cm + c_hi) / (hf * hf);
@@ -301,7 +302,6 @@ pub(crate) fn robust_offset(
     }
     let d = d.clamp(lo, hi);
     // The cost is -2 ln L up to a constant: sigma_d^2 = 2 / cost''.
-    let _ = (cm, dof);
     let std = if curv > 0.0 {
         (2.0 / curv).sqrt()
     } else {
