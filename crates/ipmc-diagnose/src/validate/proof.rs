@@ -76,6 +76,8 @@ pub struct CaseResult {
     pub case: Case,
     /// `verdict.effect`.
     pub verdict: String,
+    /// `verdict.summary`: the sentence that says why.
+    pub summary: String,
     /// `verdict.effects`.
     pub effects: Vec<String>,
     /// `verdict.confusable_with`.
@@ -147,6 +149,7 @@ impl CaseResult {
         Ok(Self {
             case: case.clone(),
             verdict: v.effect.clone(),
+            summary: v.summary.clone(),
             effects: v.effects.clone(),
             confusable_with: v.confusable_with.clone(),
             shrink_pct: v.shrink_pct,

@@ -374,6 +374,7 @@ pub fn run_one(case: &RandomCase, calibrate: &Calibrate<'_>) -> RandomResult {
             result: CaseResult {
                 case: case.case.clone(),
                 verdict: "error".into(),
+                summary: String::new(),
                 effects: Vec::new(),
                 confusable_with: Vec::new(),
                 shrink_pct: f64::NAN,

@@ -145,7 +145,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 res.offset_found_s,
                 res.robust_offset_s,
                 res.wall_s,
-                r.error.as_ref().map(|e| format!(" ERROR {e}")).unwrap_or_default()
+                r.error.as_ref().map(|e| format!(" ERROR {e}")).unwrap_or_else(|| {
+                    if res.verdict == "unexplained" {
+                        format!(" ({})", res.summary)
+                    } else {
+                        String::new()
+                    }
+                })
             );
             }
         },
