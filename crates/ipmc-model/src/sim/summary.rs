@@ -17,6 +17,10 @@ pub struct Summary {
     /// Distance between the centre of mass at the window's start and end over the window's
     /// length, m/s: the forward progress, without the sway that `v_h` also counts.
     pub net_speed_mps: f64,
+    /// The same progress projected on the mean heading over the window, m/s: positive
+    /// when the vehicle swims head first, negative when it goes tail first (a fin that
+    /// drags, docs/model.md "Thrust of a resistive fin"), which `net_speed_mps` hides.
+    pub surge_speed_mps: f64,
     /// Half the peak-to-peak speed over the window, m/s (the ripple of fig 5.3).
     pub speed_ripple_mps: f64,
     /// Mean yaw rate over the window, rad/s.
@@ -83,6 +87,16 @@ impl Summary {
             }
             _ => 0.0,
         };
+        let surge_speed_mps = match (win.first(), win.last()) {
+            (Some(a), Some(b)) if b.t_s > a.t_s => {
+                let (c, sn) = win.iter().fold((0.0, 0.0), |(c, sn), s| {
+                    (c + s.heading_rad.cos(), sn + s.heading_rad.sin())
+                });
+                let norm = c.hypot(sn).max(1e-300);
+                ((b.x_m - a.x_m) * c + (b.y_m - a.y_m) * sn) / norm / (b.t_s - a.t_s)
+            }
+            _ => 0.0,
+        };
         let displacement_m = match (samples.first(), samples.last()) {
             (Some(a), Some(b)) => ((b.x_m - a.x_m).powi(2) + (b.y_m - a.y_m).powi(2)).sqrt(),
             _ => 0.0,
@@ -92,6 +106,7 @@ impl Summary {
             window_s,
             mean_speed_mps: mean(&|s| s.speed_mps),
             net_speed_mps,
+            surge_speed_mps,
             speed_ripple_mps: half_range(&|s| s.speed_mps),
             heading_rate_rad_s,
             final_heading_rad: samples.last().map(|s| s.heading_rad).unwrap_or(0.0),

@@ -147,6 +147,7 @@ pub(super) fn summary_json(s: &Summary) -> serde_json::Value {
         "window_s": s.window_s,
         "mean_speed_mps": s.mean_speed_mps,
         "net_speed_mps": s.net_speed_mps,
+        "surge_speed_mps": s.surge_speed_mps,
         "speed_ripple_mps": s.speed_ripple_mps,
         "heading_rate_rad_s": s.heading_rate_rad_s,
         "final_heading_rad": s.final_heading_rad,
@@ -175,8 +176,13 @@ pub(super) fn print_summary(sc: &Scenario, s: &Summary, args: &Args, samples: &[
     match sc.model.kind {
         ModelKind::Vehicle => {
             println!(
-                "  speed     mean {:.3} mm/s, net forward {:.3} mm/s over the last {:.1} s (ripple +/-{:.3} mm/s)",
+                "  speed     mean {:.3} mm/s, net {} {:.3} mm/s over the last {:.1} s (ripple +/-{:.3} mm/s)",
                 s.mean_speed_mps * 1e3,
+                if s.surge_speed_mps < 0.0 {
+                    "BACKWARD (tail first)"
+                } else {
+                    "forward"
+                },
                 s.net_speed_mps * 1e3,
                 s.window_s,
                 s.speed_ripple_mps * 1e3
