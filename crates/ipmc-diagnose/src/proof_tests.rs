@@ -125,6 +125,7 @@ named! {
     names_moment_gain => EffectKind::MomentGain,
     names_fin_drag_scale => EffectKind::FinDragScale,
     names_head_drag_scale => EffectKind::HeadDragScale,
+    names_head_drag_law => EffectKind::HeadDragLaw,
     names_relaxation_time => EffectKind::RelaxationTime,
     names_fin_stiffness_scale => EffectKind::FinStiffnessScale,
 }
@@ -132,7 +133,7 @@ named! {
 #[test]
 fn every_catalog_effect_has_a_test() {
     // The list above must follow the catalog.
-    assert_eq!(EffectKind::ALL.len(), 14);
+    assert_eq!(EffectKind::ALL.len(), 15);
 }
 
 #[test]

@@ -11,6 +11,7 @@
 
 use std::sync::Arc;
 
+use ipmc_model::effects::{BuildContext, EffectConfig, HeadDragLaw};
 use ipmc_model::input::ScheduleSegment;
 use ipmc_model::solver::SolverOptions;
 use ipmc_model::{sim, InputConfig, ModelConfig};
@@ -39,7 +40,28 @@ fn run(input: InputConfig, duration_s: f64) -> Vec<ipmc_model::Sample> {
 
 /// Net forward speed over the last 10 s and the time to 63 % of it (1 s windows, centred).
 fn speed_and_rise(amplitude_v: f64) -> (f64, f64) {
-    let s = run(InputConfig::sine(amplitude_v, 0.0, 2.0), 60.0);
+    speed_and_rise_with(amplitude_v, vec![])
+}
+
+/// [`speed_and_rise`] with catalog effects added to the default vehicle.
+fn speed_and_rise_with(amplitude_v: f64, effects: Vec<EffectConfig>) -> (f64, f64) {
+    let model = ModelConfig::default();
+    let ctx = BuildContext {
+        model: &model,
+        horizon_s: 60.0,
+    };
+    let effects = effects.iter().map(|e| e.build(&ctx).unwrap()).collect();
+    let s = sim::run(
+        &model,
+        effects,
+        &solver(),
+        Arc::new(InputConfig::sine(amplitude_v, 0.0, 2.0)),
+        60.0,
+        10.0,
+        &mut |_| {},
+    )
+    .unwrap()
+    .samples;
     let w = 10;
     let v: Vec<(f64, f64)> = (w..s.len())
         .map(|k| {
@@ -149,4 +171,44 @@ fn heading_of_eq_6_5() {
     );
     assert!((0.45..0.70).contains(&(at_20 / 0.375)), "{at_20}");
     assert!((0.10..0.25).contains(&ramp), "{ramp}");
+}
+
+/// The `head_drag_law` entry with `fraction: 1` (a speed-independent `C_dh` of 0.097, eq
+/// 4.20's value at 10 mm/s) against eq 5.3 at the fitted and the checked amplitudes, with
+/// the same `K_u` calibration (not refitted): it flattens the map toward the seed's (speed
+/// ratio 4 V / 2.5 V: 1.95 against eq 4.20's 2.61 and the seed's 1.78), but not at 1 V.
+#[test]
+fn head_drag_law_flattens_the_speed_map() {
+    let constant = EffectConfig::HeadDragLaw(HeadDragLaw::default());
+    let mut ratio = Vec::new();
+    // (amplitude, measured misfit band with the constant coefficient): -69 %, +2 %, +12 %
+    // (eq 4.20: -73 %, -20 %, +18 %).
+    for (a, band) in [
+        (1.0, (-0.75, -0.62)),
+        (2.5, (-0.04, 0.08)),
+        (4.0, (0.07, 0.17)),
+    ] {
+        let (base, _) = speed_and_rise(a);
+        let (v, _) = speed_and_rise_with(a, vec![constant.clone()]);
+        let seed = seed_speed(a);
+        println!(
+            "A = {a} V: eq 4.20 {:.2} mm/s, constant C_dh {:.2} mm/s, seed {:.2} mm/s \
+             (misfit {:+.0} % -> {:+.0} %)",
+            base * 1e3,
+            v * 1e3,
+            seed * 1e3,
+            (base / seed - 1.0) * 100.0,
+            (v / seed - 1.0) * 100.0
+        );
+        let misfit = v / seed - 1.0;
+        assert!(
+            misfit > band.0 && misfit < band.1,
+            "A = {a} V: {misfit:+.3}"
+        );
+        ratio.push((base, v));
+    }
+    let (r_base, r_const) = (ratio[2].0 / ratio[1].0, ratio[2].1 / ratio[1].1);
+    println!("speed ratio 4 V / 2.5 V: eq 4.20 {r_base:.2}, constant {r_const:.2}, seed 1.78");
+    // Measured 1.95 against 2.61.
+    assert!(r_const > 1.85 && r_const < 2.05 && r_base > 2.5);
 }

@@ -315,6 +315,9 @@ fn exercised(kind: EffectKind) -> EffectConfig {
         EffectKind::TetherDrag => {
             c.set("tension_n", 3e-6);
         }
+        EffectKind::HeadDragLaw => {
+            c.set("fraction", 0.7);
+        }
         _ => {}
     }
     c

@@ -228,6 +228,7 @@ pub fn random_cases(config: &RandomConfig) -> Vec<RandomCase> {
         order.push(lists[l][taken[l]]);
         taken[l] += 1;
     }
+    let n = EffectKind::ALL.len();
     order
         .into_iter()
         .enumerate()
@@ -242,15 +243,15 @@ pub fn random_cases(config: &RandomConfig) -> Vec<RandomCase> {
                     let kind = if family == Family::Single {
                         EffectKind::ALL[i % EffectKind::ALL.len()]
                     } else {
-                        EffectKind::ALL[(rng.uniform() * 14.0) as usize % 14]
+                        EffectKind::ALL[(rng.uniform() * n as f64) as usize % n]
                     };
                     let (e, m) = draw_effect(kind, &mut rng);
                     let label = format!("{} x{:.2}", kind.name(), m);
                     (Truth::Effects(vec![e]), vec![m], label)
                 }
                 Family::Pair => {
-                    let a = (rng.uniform() * 14.0) as usize % 14;
-                    let b = (a + 1 + (rng.uniform() * 13.0) as usize % 13) % 14;
+                    let a = (rng.uniform() * n as f64) as usize % n;
+                    let b = (a + 1 + (rng.uniform() * (n - 1) as f64) as usize % (n - 1)) % n;
                     let (ea, ma) = draw_effect(EffectKind::ALL[a], &mut rng);
                     let (eb, mb) = draw_effect(EffectKind::ALL[b], &mut rng);
                     let label = format!(

@@ -12,9 +12,9 @@
 //!   inverse limit), which is 0 when the effect is off.
 
 use super::{
-    AddedMass, CurrentLimit, EffectConfig, FinDragScale, FinStiffnessScale, HeadDragScale,
-    MomentGain, PwmDrive, ReactiveThrust, RelaxationTime, SupplySag, SurfaceResistance, TetherDrag,
-    WallEffect, YawDamping,
+    AddedMass, CurrentLimit, EffectConfig, FinDragScale, FinStiffnessScale, HeadDragLaw,
+    HeadDragScale, MomentGain, PwmDrive, ReactiveThrust, RelaxationTime, SupplySag,
+    SurfaceResistance, TetherDrag, WallEffect, YawDamping,
 };
 use crate::dynamics::{Medium, ModelConfig, ModelKind};
 
@@ -127,6 +127,8 @@ pub enum EffectKind {
     FinDragScale,
     /// `head_drag_scale`.
     HeadDragScale,
+    /// `head_drag_law`.
+    HeadDragLaw,
     /// `relaxation_time`.
     RelaxationTime,
     /// `fin_stiffness_scale`.
@@ -135,7 +137,7 @@ pub enum EffectKind {
 
 impl EffectKind {
     /// Every catalog effect.
-    pub const ALL: [EffectKind; 14] = [
+    pub const ALL: [EffectKind; 15] = [
         EffectKind::YawDamping,
         EffectKind::TetherDrag,
         EffectKind::WallEffect,
@@ -148,6 +150,7 @@ impl EffectKind {
         EffectKind::MomentGain,
         EffectKind::FinDragScale,
         EffectKind::HeadDragScale,
+        EffectKind::HeadDragLaw,
         EffectKind::RelaxationTime,
         EffectKind::FinStiffnessScale,
     ];
@@ -167,6 +170,7 @@ impl EffectKind {
             EffectKind::MomentGain => "moment_gain",
             EffectKind::FinDragScale => "fin_drag_scale",
             EffectKind::HeadDragScale => "head_drag_scale",
+            EffectKind::HeadDragLaw => "head_drag_law",
             EffectKind::RelaxationTime => "relaxation_time",
             EffectKind::FinStiffnessScale => "fin_stiffness_scale",
         }
@@ -192,6 +196,9 @@ impl EffectKind {
             EffectKind::MomentGain => "moment per volt K_u off by a factor",
             EffectKind::FinDragScale => "fin drag and lift coefficients off by a factor",
             EffectKind::HeadDragScale => "head drag coefficient off by a factor",
+            EffectKind::HeadDragLaw => {
+                "head drag coefficient between eq 4.20 and a speed-independent value"
+            }
             EffectKind::RelaxationTime => "relaxation time constant tau_u2 off by a factor",
             EffectKind::FinStiffnessScale => "strip bending stiffness EI off by a factor",
         }
@@ -218,6 +225,7 @@ impl EffectKind {
             | EffectKind::RelaxationTime => EnergyClass::Drive,
             EffectKind::FinDragScale
             | EffectKind::HeadDragScale
+            | EffectKind::HeadDragLaw
             | EffectKind::FinStiffnessScale => EnergyClass::Parameter,
         }
     }
@@ -238,6 +246,7 @@ impl EffectKind {
             EffectKind::MomentGain => &["fin bending"],
             EffectKind::FinDragScale => &["fin bending", "surge"],
             EffectKind::HeadDragScale => &["surge"],
+            EffectKind::HeadDragLaw => &["surge"],
             EffectKind::RelaxationTime => &["fin bending"],
             EffectKind::FinStiffnessScale => &["fin bending"],
         }
@@ -260,6 +269,7 @@ impl EffectKind {
             EffectKind::MomentGain => EffectConfig::MomentGain(MomentGain::default()),
             EffectKind::FinDragScale => EffectConfig::FinDragScale(FinDragScale::default()),
             EffectKind::HeadDragScale => EffectConfig::HeadDragScale(HeadDragScale::default()),
+            EffectKind::HeadDragLaw => EffectConfig::HeadDragLaw(HeadDragLaw::default()),
             EffectKind::RelaxationTime => EffectConfig::RelaxationTime(RelaxationTime::default()),
             EffectKind::FinStiffnessScale => {
                 EffectConfig::FinStiffnessScale(FinStiffnessScale::default())
@@ -331,6 +341,10 @@ impl EffectKind {
             EffectKind::MomentGain => vec![factor(1.1, 0.2, 5.0)],
             EffectKind::FinDragScale => vec![factor(1.3, 0.1, 10.0)],
             EffectKind::HeadDragScale => vec![factor(1.5, 0.1, 10.0)],
+            // From eq 4.20 (0) toward the constant (1); the constant stays at eq 4.20's
+            // value at 10 mm/s (a free constant would duplicate `head_drag_scale`). The
+            // probe times the validation's largest multiple (3) stays below 1.
+            EffectKind::HeadDragLaw => vec![lin("fraction", 0.3, 1.0)],
             EffectKind::RelaxationTime => vec![factor(1.15, 0.1, 10.0)],
             EffectKind::FinStiffnessScale => vec![factor(1.2, 0.05, 20.0)],
         }
@@ -345,6 +359,7 @@ impl EffectKind {
             | EffectKind::TetherDrag
             | EffectKind::WallEffect
             | EffectKind::HeadDragScale
+            | EffectKind::HeadDragLaw
                 if !vehicle =>
             {
                 Err("acts on the head, and a clamped strip has none")

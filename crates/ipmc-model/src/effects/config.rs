@@ -19,9 +19,9 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    AddedMass, CurrentLimit, Effect, EffectKind, FinDragScale, FinStiffnessScale, HeadDragScale,
-    MomentGain, PwmDrive, ReactiveThrust, RelaxationTime, SupplySag, SurfaceResistance, TetherDrag,
-    WallEffect, YawDamping,
+    AddedMass, CurrentLimit, Effect, EffectKind, FinDragScale, FinStiffnessScale, HeadDragLaw,
+    HeadDragScale, MomentGain, PwmDrive, ReactiveThrust, RelaxationTime, SupplySag,
+    SurfaceResistance, TetherDrag, WallEffect, YawDamping,
 };
 use crate::dynamics::ModelConfig;
 use crate::error::ModelError;
@@ -55,6 +55,8 @@ pub enum EffectConfig {
     FinDragScale(FinDragScale),
     /// A factor on the head's drag coefficient (eq 4.20).
     HeadDragScale(HeadDragScale),
+    /// Eq 4.20's head drag coefficient blended with a speed-independent one.
+    HeadDragLaw(HeadDragLaw),
     /// A factor on the relaxation time constant `tau_u2` (eq 2.5).
     RelaxationTime(RelaxationTime),
     /// A factor on the strip's bending stiffness (eq 3.14).
@@ -86,6 +88,7 @@ impl EffectConfig {
             EffectConfig::MomentGain(_) => EffectKind::MomentGain,
             EffectConfig::FinDragScale(_) => EffectKind::FinDragScale,
             EffectConfig::HeadDragScale(_) => EffectKind::HeadDragScale,
+            EffectConfig::HeadDragLaw(_) => EffectKind::HeadDragLaw,
             EffectConfig::RelaxationTime(_) => EffectKind::RelaxationTime,
             EffectConfig::FinStiffnessScale(_) => EffectKind::FinStiffnessScale,
         }
@@ -111,6 +114,7 @@ impl EffectConfig {
             EffectConfig::MomentGain(e) => e.validate(prefix),
             EffectConfig::FinDragScale(e) => e.validate(prefix),
             EffectConfig::HeadDragScale(e) => e.validate(prefix),
+            EffectConfig::HeadDragLaw(e) => e.validate(prefix),
             EffectConfig::RelaxationTime(e) => e.validate(prefix),
             EffectConfig::FinStiffnessScale(e) => e.validate(prefix),
         }
@@ -178,6 +182,10 @@ impl EffectConfig {
             EffectConfig::MomentGain(e) => vec![("factor", &mut e.factor)],
             EffectConfig::FinDragScale(e) => vec![("factor", &mut e.factor)],
             EffectConfig::HeadDragScale(e) => vec![("factor", &mut e.factor)],
+            EffectConfig::HeadDragLaw(e) => vec![
+                ("fraction", &mut e.fraction),
+                ("constant_cdh", &mut e.constant_cdh),
+            ],
             EffectConfig::RelaxationTime(e) => vec![("factor", &mut e.factor)],
             EffectConfig::FinStiffnessScale(e) => vec![("factor", &mut e.factor)],
         }
@@ -204,6 +212,7 @@ impl EffectConfig {
             EffectConfig::MomentGain(e) => Arc::new(*e),
             EffectConfig::FinDragScale(e) => Arc::new(*e),
             EffectConfig::HeadDragScale(e) => Arc::new(*e),
+            EffectConfig::HeadDragLaw(e) => Arc::new(*e),
             EffectConfig::RelaxationTime(e) => Arc::new(*e),
             EffectConfig::FinStiffnessScale(e) => Arc::new(*e),
         }

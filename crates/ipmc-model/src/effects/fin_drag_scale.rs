@@ -12,13 +12,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::coefficient_law::{default_factor, scale, validate_factor};
 use super::Effect;
 use crate::dynamics::ModelConfig;
-use crate::error::{require_positive, ModelError};
-
-fn default_factor() -> f64 {
-    1.0
-}
+use crate::error::ModelError;
 
 /// A factor on the fin's drag and lift coefficients (eq 4.17-4.19).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -40,7 +37,7 @@ impl Default for FinDragScale {
 impl FinDragScale {
     /// Checks the field; `prefix` is the field path (`effects[0]`).
     pub fn validate(&self, prefix: &str) -> Result<(), ModelError> {
-        require_positive(&format!("{prefix}.factor"), self.factor)
+        validate_factor(prefix, self.factor)
     }
 }
 
@@ -50,16 +47,8 @@ impl Effect for FinDragScale {
     }
 
     fn adjust_config(&self, config: &mut ModelConfig) {
-        config
-            .hydro
-            .cd_poly
-            .iter_mut()
-            .for_each(|c| *c *= self.factor);
-        config
-            .hydro
-            .cl_poly
-            .iter_mut()
-            .for_each(|c| *c *= self.factor);
+        scale(&mut config.hydro.cd_poly, self.factor);
+        scale(&mut config.hydro.cl_poly, self.factor);
     }
 }
 

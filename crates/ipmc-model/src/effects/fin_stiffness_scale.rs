@@ -10,13 +10,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::coefficient_law::{default_factor, validate_factor};
 use super::Effect;
 use crate::dynamics::ModelConfig;
-use crate::error::{require_positive, ModelError};
-
-fn default_factor() -> f64 {
-    1.0
-}
+use crate::error::ModelError;
 
 /// A factor on both moduli of the strip (eq 3.14).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -39,7 +36,7 @@ impl Default for FinStiffnessScale {
 impl FinStiffnessScale {
     /// Checks the field; `prefix` is the field path (`effects[0]`).
     pub fn validate(&self, prefix: &str) -> Result<(), ModelError> {
-        require_positive(&format!("{prefix}.factor"), self.factor)
+        validate_factor(prefix, self.factor)
     }
 }
 

@@ -9,13 +9,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::coefficient_law::{default_factor, scale, validate_factor};
 use super::Effect;
 use crate::dynamics::ModelConfig;
-use crate::error::{require_positive, ModelError};
-
-fn default_factor() -> f64 {
-    1.0
-}
+use crate::error::ModelError;
 
 /// A factor on the head's drag coefficient (eq 4.20).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -37,7 +34,7 @@ impl Default for HeadDragScale {
 impl HeadDragScale {
     /// Checks the field; `prefix` is the field path (`effects[0]`).
     pub fn validate(&self, prefix: &str) -> Result<(), ModelError> {
-        require_positive(&format!("{prefix}.factor"), self.factor)
+        validate_factor(prefix, self.factor)
     }
 }
 
@@ -47,11 +44,7 @@ impl Effect for HeadDragScale {
     }
 
     fn adjust_config(&self, config: &mut ModelConfig) {
-        config
-            .hydro
-            .head_cd_poly
-            .iter_mut()
-            .for_each(|c| *c *= self.factor);
+        scale(&mut config.hydro.head_cd_poly, self.factor);
     }
 }
 
