@@ -81,6 +81,7 @@ fn csv_outputs_start_with_their_header_and_keep_metadata_in_a_sidecar() {
         ipmc()
             .arg("plan")
             .arg(root.join("scenarios/maps/table-7-1.yaml"))
+            .arg("--no-envelope")
             .arg("--out")
             .arg(&plan),
         true,

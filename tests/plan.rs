@@ -20,7 +20,14 @@ fn table_7_1_writes_references_and_drawing() {
     let svg = dir.join("map.svg");
     let out = run(
         ipmc()
-            .args(["plan", &map_path("table-7-1-lower-corner.yaml"), "--out"])
+            // The seed's planner and timing (no envelope): the tethered envelope refuses
+            // this map, its last corner held 39 deg from the bias-free heading.
+            .args([
+                "plan",
+                &map_path("table-7-1-lower-corner.yaml"),
+                "--no-envelope",
+                "--out",
+            ])
             .arg(&csv)
             .arg("--svg")
             .arg(&svg),
@@ -69,7 +76,12 @@ fn table_7_1_writes_references_and_drawing() {
 
 #[test]
 fn dead_end_reports_the_fallback() {
-    let out = run(ipmc().args(["plan", &map_path("dead-end.yaml")]), true);
+    // The planner's report; the tethered envelope refuses this path (34 deg held from the
+    // bias-free heading in the pocket), so the seed's limits only.
+    let out = run(
+        ipmc().args(["plan", &map_path("dead-end.yaml"), "--no-envelope"]),
+        true,
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_contains(&stdout, "planner:       hybrid A* fallback");
     assert_contains(&stdout, "fallback because the greedy search blocked");
@@ -398,6 +410,8 @@ fn track_ctrl_c_writes_what_was_computed_and_exits_130() {
         .args([
             "plan",
             &map_path("table-7-1.yaml"),
+            // Refused inside the tethered envelope; the seed's limits give a long run.
+            "--no-envelope",
             "--track",
             "--track-out",
         ])

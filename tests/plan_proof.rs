@@ -2,7 +2,7 @@
 //! autonomous vehicle (Table 4.4), `ipmc plan MAP --track` either reaches the goal within
 //! 2 cm and 10 deg with the actual body clear of every original obstacle (its minimum
 //! clearance, checked with parry2d by the tracker, above 0), or refuses the plan up front
-//! (exit status 1) with the reason. Two cases run in the normal suite; the whole matrix is
+//! (exit status 1) with the reason. Three cases run in the normal suite; the whole matrix is
 //! `cargo test --release -p ipmc-cli --test tests plan_proof -- --ignored --nocapture`.
 
 use std::process::Output;
@@ -145,6 +145,22 @@ fn table_7_1_autonomous_is_refused_up_front_with_the_reason() {
         Outcome::Refused(r) => {
             assert!(r.contains("infeasible for this vehicle"), "{r}");
             assert!(r.contains("mm/s"), "{r}");
+        }
+        other => panic!("{other:?}\n{}", String::from_utf8_lossy(&out.stdout)),
+    }
+}
+
+#[test]
+fn table_7_1_tethered_is_refused_up_front_with_the_reason() {
+    // The planned path holds the course about 34 deg from the modelled bias-free heading at
+    // the third obstacle's top corner, the largest lead of an established turn (the
+    // envelope's A = 1 V, B = 4 V point turns the head 102 deg but never the course); in
+    // closed loop the vehicle held at most 28-39 deg there and ended 300 mm short.
+    let (o, out) = outcome("table-7-1.yaml", None);
+    match &o {
+        Outcome::Refused(r) => {
+            assert!(r.contains("infeasible for this vehicle"), "{r}");
+            assert!(r.contains("bias-free heading"), "{r}");
         }
         other => panic!("{other:?}\n{}", String::from_utf8_lossy(&out.stdout)),
     }

@@ -40,15 +40,17 @@ pub const CSV_COLUMNS: [&str; 5] = [
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
   ipmc plan scenarios/maps/table-7-1.yaml
-  ipmc plan scenarios/maps/table-7-1.yaml --out refs.csv --svg map.svg
-  ipmc plan scenarios/maps/dead-end.yaml --svg dead-end.svg   # fallback
+      # refused (exit 1) for the tethered vehicle, with the reason: its last corner
+  ipmc plan scenarios/maps/table-7-1.yaml --no-envelope --out refs.csv --svg map.svg
+      # the seed's planner and timing only (Table 7.1, ch 7.2)
+  ipmc plan scenarios/maps/narrow-gap.yaml --svg gap.svg      # fallback, inside the envelope
   ipmc plan scenarios/maps/obstacles-100.yaml --bench 20       # timing
-  ipmc plan scenarios/maps/table-7-1.yaml --track --svg fig7-6.svg --track-svg fig7-7.svg
-      # ch 7.3: the tethered vehicle follows the references with the ch 7 PI controller
-  ipmc plan scenarios/maps/table-7-1.yaml --track --track-mode los --track-out track.csv
-      # the same with line-of-sight correction toward the planned path
+  ipmc plan scenarios/maps/narrow-gap.yaml --track --svg fig7-6.svg --track-svg fig7-7.svg
+      # ch 7.3: the tethered vehicle follows the path with the ch 7 PI controller
+  ipmc plan scenarios/maps/table-7-1.yaml --no-envelope --track --track-mode seed
+      # the seed's time-only scheme on the seed's map
   ipmc plan scenarios/maps/short-swerve.yaml --track scenarios/control-ch5.yaml
-      # a 50 s path, the scenario's own controller (here the ch 5 P law)
+      # a 100 s path, the scenario's own controller (here the ch 5 P law)
 
 Put MAP before --track: a bare --track takes the embedded default vehicle (Tables 4.1-4.3).
 Tracking defaults come from the map's `tracking:` section (mode: los, lookahead_m: 0.02).
@@ -354,6 +356,7 @@ fn turn_limits(vehicle: &str, e: &ipmc_control::envelope::Envelope) -> TurnLimit
             e.frontier.straight_speed_max_mps,
         ],
         use_fraction: 0.7,
+        lead_use_fraction: 1.0,
     }
 }
 

@@ -42,10 +42,23 @@ pub struct TurnLimitsConfig {
     /// the feedback that corrects tracking errors (dimensionless, 0-1). Default 0.7.
     #[serde(default = "default_use")]
     pub use_fraction: f64,
+    /// Fraction of the course lead a plan may hold from the bias-free heading
+    /// (dimensionless, 0-1). Default 1. Only leads of established turns count (a point
+    /// whose course never reached 63 % of its lead has no curvature, and its lead is the
+    /// head's, not the course's). In closed loop from a cruise the head held at most
+    /// 28-39 deg from its bias-free heading at the 4 V bias limit, about the largest
+    /// established lead (34 deg), so the whole of it is usable; a smaller fraction
+    /// refuses maps the tethered vehicle flies (docs/planning.md).
+    #[serde(default = "default_lead_use")]
+    pub lead_use_fraction: f64,
 }
 
 fn default_use() -> f64 {
     0.7
+}
+
+fn default_lead_use() -> f64 {
+    1.0
 }
 
 /// Validated turn limits, with the use fraction applied.
@@ -64,6 +77,14 @@ impl TurnLimitsConfig {
     /// Checks the numbers and applies the use fraction.
     pub fn validate(&self) -> Result<TurnLimits, PlanError> {
         let u = self.use_fraction;
+        let lead_u = self.lead_use_fraction;
+        if !(lead_u.is_finite() && lead_u > 0.0 && lead_u <= 1.0) {
+            return Err(PlanError::config(
+                "vehicle.turn_limits.lead_use_fraction",
+                format!("{lead_u} is not in (0, 1]"),
+                "the default 1 uses the whole established course lead",
+            ));
+        }
         if !(u.is_finite() && u > 0.0 && u <= 1.0) {
             return Err(PlanError::config(
                 "vehicle.turn_limits.use_fraction",
@@ -104,7 +125,13 @@ impl TurnLimitsConfig {
             .iter()
             .map(|p| TurnLimitPoint {
                 curvature_per_m: u * p.curvature_per_m,
-                lead_rad: u * p.lead_rad,
+                // A lead without a curvature is the head's: the course never established
+                // the turn within the measurement, so it buys no course offset.
+                lead_rad: if p.curvature_per_m > 0.0 {
+                    lead_u * p.lead_rad
+                } else {
+                    0.0
+                },
                 ..*p
             })
             .collect();
@@ -190,6 +217,7 @@ mod tests {
             ],
             straight_speed_range_mps: [0.0006, 0.014],
             use_fraction: 0.5,
+            lead_use_fraction: 0.5,
         }
     }
 
@@ -209,5 +237,18 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("use_fraction"));
+    }
+
+    #[test]
+    fn a_lead_without_an_established_turn_buys_no_course_offset() {
+        // Regression: the tethered envelope's "no steady turn" points (A = 1 V, B = 4 V:
+        // head lead 102 deg, course never established) let Table 7.1 plan a 38 deg held
+        // offset that the closed loop, holding at most 28-39 deg, could not fly.
+        let mut c = cfg();
+        c.points[0].curvature_per_m = 0.0;
+        let l = c.validate().unwrap();
+        assert_eq!(l.lead_at(0.001).0, 0.3);
+        assert_eq!(l.extremes().1, 0.3);
+        assert_eq!(l.speed_for(0.0, 0.5), None);
     }
 }
