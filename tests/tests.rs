@@ -9,6 +9,7 @@ mod identify;
 mod outputs;
 mod plan;
 mod plan_proof;
+mod plan_replan;
 mod simulate;
 mod sweep;
 mod track;

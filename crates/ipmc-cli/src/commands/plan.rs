@@ -112,6 +112,29 @@ pub struct Args {
     /// Draw speed, heading, voltage and cross-track against time (fig 7.7) here.
     #[arg(long, value_name = "PATH")]
     pub track_svg: Option<PathBuf>,
+    /// Plan again from the actual pose whenever the vehicle is further off the path than
+    /// tracking.replan_cross_track_m (default 0.010 m; at most every
+    /// tracking.replan_interval_s, default 5 s). Needs `los` mode and the envelope.
+    #[arg(long)]
+    pub replan: bool,
+    /// Place the vehicle here instead of the map's start (x_m,y_m,heading_deg), as when it
+    /// is put in the tank by hand a little off; the plan still starts at the map's start.
+    #[arg(long, value_name = "X,Y,DEG", allow_hyphen_values = true)]
+    pub track_start: Option<String>,
+}
+
+/// Parses `--track-start X,Y,DEG`.
+fn parse_track_start(text: &str) -> anyhow::Result<ipmc_plan::Pose> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let nums: Option<Vec<f64>> = parts.iter().map(|p| p.parse().ok()).collect();
+    match nums {
+        Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
+            Ok(ipmc_plan::Pose::new(v[0], v[1], v[2].to_radians()))
+        }
+        _ => anyhow::bail!(
+            "--track-start {text}: give x_m,y_m,heading_deg as three numbers, e.g. --track-start 0.11,0.06,10"
+        ),
+    }
 }
 
 /// `--track-mode` values.
@@ -188,6 +211,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (args.track_mode.is_some(), "--track-mode"),
         (args.lookahead_m.is_some(), "--lookahead-m"),
         (args.track_duration.is_some(), "--track-duration"),
+        (args.replan, "--replan"),
+        (args.track_start.is_some(), "--track-start"),
     ];
     if args.track.is_none() {
         if let Some((_, flag)) = tracking_only.iter().find(|(given, _)| *given) {
@@ -287,6 +312,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         write_csv(out, &args.map, &report, &refs)?;
         println!("csv:           {}", out.display());
     }
+    let track_start = args
+        .track_start
+        .as_deref()
+        .map(parse_track_start)
+        .transpose()?;
     let tracked = match &scenario {
         Some(sc) => {
             crate::shutdown::install();
@@ -311,6 +341,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     ),
                 },
                 speed_range_mps: (map.timing.speed_min_mps, map.timing.speed_max_mps),
+                start: track_start,
+                replan: replan_setup(args.replan, &map, &world, schedule.as_ref())?,
             };
             let run = track::run_tracking(sc, &world, &report.path, &refs, &opts)?;
             track::print_report(&run, &world);
@@ -334,6 +366,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .context("ipmc plan --track stopped by Ctrl-C; the part computed was written"));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--replan`'s settings, or `None` without the flag; an error when the mode or the
+/// missing envelope cannot replan.
+fn replan_setup(
+    on: bool,
+    map: &MapConfig,
+    world: &World,
+    schedule: Option<&SpeedSchedule>,
+) -> anyhow::Result<Option<track::ReplanSetup>> {
+    if !on {
+        return Ok(None);
+    }
+    if map.tracking.mode != TrackMode::Los {
+        anyhow::bail!("--replan needs path following: drop `--track-mode seed` (the seed's scheme never looks at the position)");
+    }
+    let Some(s) = schedule else {
+        anyhow::bail!("--replan plans inside the vehicle's envelope: drop --no-envelope");
+    };
+    Ok(Some(track::ReplanSetup {
+        problem: world.problem.clone(),
+        planner: map.planner.clone(),
+        timing: map.timing.clone(),
+        threshold_m: map.tracking.replan_cross_track_m,
+        min_interval_s: map.tracking.replan_interval_s,
+        pace_mps: s.length_m() / s.duration_s().max(1e-9),
+    }))
 }
 
 /// The envelope's frontier as the planner's numbers.

@@ -5,10 +5,12 @@
 mod config;
 mod limits;
 mod problem;
+mod types;
+mod validate;
 
 pub use config::{
     Fallback, FinEnvelope, LatticeConfig, MapConfig, ObstacleConfig, PlannerConfig, PoseConfig,
     TimingConfig, VehicleConfig, WorkspaceConfig,
 };
 pub use limits::{TurnLimitPoint, TurnLimits, TurnLimitsConfig};
-pub use problem::{Obstacle, Pose, Problem, Vehicle, Workspace};
+pub use types::{Obstacle, Pose, Problem, Vehicle, Workspace};

@@ -74,6 +74,24 @@ pub struct TrackingConfig {
     /// reference stays within the map's reachable speed range.
     #[serde(default = "default_along_track_gain_per_s")]
     pub along_track_gain_per_s: f64,
+    /// `--replan`: the cross-track distance beyond which the vehicle counts as off the
+    /// path and a new path is planned from its actual pose, m. Default 0.010 m, twice the
+    /// 5 mm default clearance margin: beyond it the plan's margin no longer covers the
+    /// body.
+    #[serde(default = "default_replan_cross_track_m")]
+    pub replan_cross_track_m: f64,
+    /// `--replan`: the shortest time between two replans, s. Default 5 s (a new path
+    /// starts at the vehicle, so the loop needs a few seconds to settle on it).
+    #[serde(default = "default_replan_interval_s")]
+    pub replan_interval_s: f64,
+}
+
+fn default_replan_cross_track_m() -> f64 {
+    0.010
+}
+
+fn default_replan_interval_s() -> f64 {
+    5.0
 }
 
 impl Default for TrackingConfig {
@@ -83,6 +101,8 @@ impl Default for TrackingConfig {
             lookahead_m: default_lookahead_m(),
             search_window_m: default_window_m(),
             along_track_gain_per_s: default_along_track_gain_per_s(),
+            replan_cross_track_m: default_replan_cross_track_m(),
+            replan_interval_s: default_replan_interval_s(),
         }
     }
 }
@@ -93,12 +113,14 @@ impl TrackingConfig {
         for (field, v) in [
             ("tracking.lookahead_m", self.lookahead_m),
             ("tracking.search_window_m", self.search_window_m),
+            ("tracking.replan_cross_track_m", self.replan_cross_track_m),
+            ("tracking.replan_interval_s", self.replan_interval_s),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(PlanError::config(
                     field,
                     format!("{v} is not a positive number"),
-                    "use a positive value: the defaults are lookahead_m 0.02 and search_window_m 0.10",
+                    "use a positive value: the defaults are lookahead_m 0.02, search_window_m 0.10, replan_cross_track_m 0.010 and replan_interval_s 5",
                 ));
             }
         }

@@ -21,310 +21,33 @@
 //! The printed report is in `report`, the fig 7.7 panels in `figure`.
 
 use std::collections::VecDeque;
-use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, MutexGuard};
-use std::time::{Duration, Instant};
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use anyhow::Context;
-use ipmc_control::closed_loop::{self, ClosedLoopRecord, LoopSample, SimVehicle, Vehicle};
-use ipmc_control::controller::Telemetry;
+use ipmc_control::closed_loop::{self, ClosedLoopRecord, SimVehicle};
 use ipmc_control::reference::ReferenceSchedule;
-use ipmc_control::{Command, ControlError, Controller, ControllerConfig, Measurement, Reference};
+use ipmc_control::{ControlError, ControllerConfig};
 use ipmc_model::{ModelKind, Sample};
-use ipmc_plan::{
-    actual_path_clearance, los_heading, PathClearance, PathTrack, PathTracker, Pose, Projection,
-    SpeedProfile, SpeedSchedule, TrackMode, TrackingConfig, Vec2, World,
-};
+use ipmc_plan::{actual_path_clearance, PathTrack, PathTracker, Pose, TrackMode, Vec2, World};
 
 use crate::progress::Progress;
 use crate::scenario::{self, Scenario};
-use crate::shutdown;
 use crate::table::TableWriter;
 
+use adapters::{lock, Guided, Shared, Stoppable, ARRIVED, STOPPED};
+
+mod adapters;
 mod figure;
+mod replan;
 mod report;
+mod types;
 
 pub use figure::tracking_figure;
+pub use replan::{ReplanEvent, ReplanSetup, Replanner};
 pub use report::print_report;
-
-/// Columns of the `--track-out` CSV.
-pub const TRACK_COLUMNS: [&str; 12] = [
-    "t_s",
-    "x_m",
-    "y_m",
-    "heading_rad",
-    "speed_mps",
-    "x_ref_m",
-    "y_ref_m",
-    "heading_ref_rad",
-    "speed_ref_mps",
-    "amplitude_v",
-    "bias_v",
-    "cross_track_m",
-];
-
-/// What a tracking run needs besides the world and the references.
-#[derive(Debug, Clone)]
-pub struct TrackOptions {
-    /// Tracking mode and line-of-sight parameters.
-    pub tracking: TrackingConfig,
-    /// Simulated time, s.
-    pub duration_s: f64,
-    /// CSV output and its row rate (Hz).
-    pub out: Option<PathBuf>,
-    /// Row rate of the CSV and of the drawn actual path, Hz.
-    pub rate_hz: f64,
-    /// The map file, for CSV comments.
-    pub map_path: PathBuf,
-    /// The planned pace along the path (ch 7.2), without an envelope.
-    pub profile: Option<SpeedProfile>,
-    /// The speeds inside the vehicle's envelope, by arc length; `los` mode follows them by
-    /// the vehicle's progress along the path instead of by time.
-    pub schedule: Option<SpeedSchedule>,
-    /// Reachable speed range (the map's timing), m/s.
-    pub speed_range_mps: (f64, f64),
-}
-
-/// One output row (the columns of [`TRACK_COLUMNS`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackRow {
-    /// Time, s.
-    pub t_s: f64,
-    /// Head centre of mass, m.
-    pub x_m: f64,
-    /// Head centre of mass, m.
-    pub y_m: f64,
-    /// Head yaw `Phi_1`, rad.
-    pub heading_rad: f64,
-    /// Speed of the centre of mass `v_h` (eq 5.1, instantaneous), m/s.
-    pub speed_mps: f64,
-    /// Planned position at this time (ch 7.2 references), m.
-    pub x_ref_m: f64,
-    /// Planned position at this time, m.
-    pub y_ref_m: f64,
-    /// The heading reference the controller followed, rad.
-    pub heading_ref_rad: f64,
-    /// The speed reference, m/s.
-    pub speed_ref_mps: f64,
-    /// Commanded amplitude, V.
-    pub amplitude_v: f64,
-    /// Commanded bias, V.
-    pub bias_v: f64,
-    /// Signed distance from the planned path (positive to its left), m.
-    pub cross_track_m: f64,
-}
-
-impl TrackRow {
-    fn values(&self) -> [f64; 12] {
-        [
-            self.t_s,
-            self.x_m,
-            self.y_m,
-            self.heading_rad,
-            self.speed_mps,
-            self.x_ref_m,
-            self.y_ref_m,
-            self.heading_ref_rad,
-            self.speed_ref_mps,
-            self.amplitude_v,
-            self.bias_v,
-            self.cross_track_m,
-        ]
-    }
-}
-
-/// The result of a tracking run (complete, or cut short by Ctrl-C).
-#[derive(Debug, Clone)]
-pub struct TrackRun {
-    /// Rows at the output rate.
-    pub rows: Vec<TrackRow>,
-    /// One row per controller step, with the reference actually followed.
-    pub record: ClosedLoopRecord,
-    /// The planned references at the controller's instants (time-indexed heading), for the
-    /// plots of `los` mode.
-    pub planned_heading: Vec<(f64, f64)>,
-    /// Largest and RMS `|cross-track|` over every vehicle sample, m.
-    pub max_cross_track_m: f64,
-    /// RMS cross-track distance, m.
-    pub rms_cross_track_m: f64,
-    /// When the largest deviation occurred, s.
-    pub max_cross_track_t_s: f64,
-    /// Final position (mean over the last drive period), m.
-    pub final_xy_m: (f64, f64),
-    /// Final heading (mean over the last drive period), rad.
-    pub final_heading_rad: f64,
-    /// Simulated time reached, s.
-    pub t_end_s: f64,
-    /// Wall-clock time of the run.
-    pub wall: Duration,
-    /// Clearance of the actual path from the original obstacles.
-    pub clearance: PathClearance,
-    /// Whether Ctrl-C stopped the run.
-    pub interrupted: bool,
-    /// When the head crossed the goal line (`los` mode ends there), s.
-    pub arrived_t_s: Option<f64>,
-    /// Arc length of the last nearest path point, m (how far along the plan it got).
-    pub progress_m: f64,
-    /// Length of the planned path, m.
-    pub path_length_m: f64,
-    /// Controller kind, for reports.
-    pub controller: String,
-    /// Scenario name.
-    pub scenario: String,
-    /// Tracking settings used.
-    pub tracking: TrackingConfig,
-}
-
-/// The state shared by the controller adapter and the sample callback. The closed loop
-/// borrows both at once, so they meet here rather than through references.
-#[derive(Debug)]
-struct Shared {
-    tracker: PathTracker,
-    /// The latest projection of the vehicle on the planned path.
-    latest: Option<ipmc_plan::Projection>,
-    /// The reference in force (what the controller followed at its last step).
-    in_force: Reference,
-    /// Every controller step.
-    steps: Vec<LoopSample>,
-    /// When the head crossed the goal line (`los` mode ends the run there), s.
-    arrived_t_s: Option<f64>,
-}
-
-fn lock(shared: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
-    // A panic elsewhere cannot leave the data half-written in a way that matters for a
-    // report, so a poisoned lock is simply taken over.
-    shared
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner)
-}
-
-/// The controller adapter: line-of-sight heading in `los` mode, and the step log.
-struct Guided {
-    inner: Box<dyn Controller>,
-    shared: Arc<Mutex<Shared>>,
-    tracking: TrackingConfig,
-    /// The planned pace: arc length reached at each time (no envelope).
-    profile: Option<SpeedProfile>,
-    /// The speeds by arc length inside the envelope.
-    schedule: Option<SpeedSchedule>,
-    /// Reachable speed range, m/s.
-    speed_range_mps: (f64, f64),
-}
-
-impl Guided {
-    /// The `los` references at a control instant, given the vehicle's projection on the path.
-    fn los_reference(&self, reference: &Reference, m: &Measurement, p: &Projection) -> Reference {
-        let cfg = &self.tracking;
-        let heading_ref_rad = los_heading(p, cfg.lookahead_m);
-        if let Some(s) = &self.schedule {
-            // Path following: the speed planned where the vehicle is, not where the plan
-            // says it should be by now, so a slow vehicle still slows for the tight parts.
-            return Reference {
-                speed_ref_mps: s.speed_at_distance(p.s_m),
-                heading_ref_rad,
-            };
-        }
-        let lag_m = self.profile.map_or(0.0, |pr| pr.distance_at(m.t_s)) - p.s_m;
-        let (v_lo, v_hi) = self.speed_range_mps;
-        Reference {
-            speed_ref_mps: (reference.speed_ref_mps + cfg.along_track_gain_per_s * lag_m)
-                .clamp(v_lo, v_hi),
-            heading_ref_rad,
-        }
-    }
-}
-
-impl Controller for Guided {
-    fn step(
-        &mut self,
-        reference: &Reference,
-        measurement: &Measurement,
-        dt_s: f64,
-    ) -> Result<Command, ControlError> {
-        let mut sh = lock(&self.shared);
-        let r = match (self.tracking.mode, sh.latest) {
-            (TrackMode::Los, Some(p)) => self.los_reference(reference, measurement, &p),
-            _ => *reference,
-        };
-        let command = self.inner.step(&r, measurement, dt_s)?;
-        sh.in_force = r;
-        sh.steps.push(LoopSample {
-            t_s: measurement.t_s,
-            reference: r,
-            measurement: *measurement,
-            command,
-            telemetry: self.inner.telemetry(),
-        });
-        Ok(command)
-    }
-
-    fn reset(&mut self) {
-        self.inner.reset();
-    }
-
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-
-    fn prefers_averaged_heading(&self) -> bool {
-        self.inner.prefers_averaged_heading()
-    }
-
-    fn telemetry(&self) -> Telemetry {
-        self.inner.telemetry()
-    }
-}
-
-/// The vehicle adapter: progress, Ctrl-C, and the end at the goal.
-struct Stoppable<'a> {
-    inner: SimVehicle,
-    progress: &'a Progress,
-    shared: Arc<Mutex<Shared>>,
-}
-
-/// The message the vehicle adapter stops the loop with.
-const STOPPED: &str = "stopped by Ctrl-C";
-/// The message the vehicle adapter ends the loop with at the goal.
-const ARRIVED: &str = "arrived at the goal";
-
-impl Vehicle for Stoppable<'_> {
-    type Sample = Sample;
-
-    fn t_s(&self) -> f64 {
-        self.inner.t_s()
-    }
-
-    fn apply(&mut self, command: &Command) -> Result<(), ControlError> {
-        self.inner.apply(command)
-    }
-
-    fn advance(
-        &mut self,
-        t_end_s: f64,
-        rate_hz: f64,
-        on_sample: &mut dyn FnMut(&Sample),
-    ) -> Result<(), ControlError> {
-        if shutdown::requested() {
-            return Err(ControlError::Simulation {
-                t_s: self.inner.t_s(),
-                message: STOPPED.into(),
-            });
-        }
-        if lock(&self.shared).arrived_t_s.is_some() {
-            return Err(ControlError::Simulation {
-                t_s: self.inner.t_s(),
-                message: ARRIVED.into(),
-            });
-        }
-        self.inner.advance(t_end_s, rate_hz, on_sample)?;
-        self.progress.set_position(t_end_s.floor() as u64);
-        Ok(())
-    }
-
-    fn observe(s: &Sample) -> (f64, f64, f64) {
-        SimVehicle::observe(s)
-    }
-}
+pub use types::{TrackOptions, TrackRow, TrackRun, TRACK_COLUMNS};
 
 /// Loads the scenario and checks it describes a vehicle.
 pub fn load_scenario(path: Option<&Path>) -> anyhow::Result<Scenario> {
@@ -399,7 +122,7 @@ pub fn run_tracking(
     )?;
     let model = ipmc_model::VehicleModel::new(&sc.model, effects)
         .with_context(|| format!("building the vehicle of {}", sc.source))?;
-    let start = world.problem.start;
+    let start = opts.start.unwrap_or(world.problem.start);
     let mut y0 = model.rest_state();
     y0[0] = start.x_m;
     y0[1] = start.y_m;
@@ -419,14 +142,16 @@ pub fn run_tracking(
         in_force: schedule.at(0.0),
         steps: Vec::new(),
         arrived_t_s: None,
+        schedule: opts.schedule.clone(),
+        mean_pose: (start.x_m, start.y_m, start.heading_rad),
     }));
     let mut guided = Guided {
         inner,
         shared: shared.clone(),
         tracking: opts.tracking,
         profile: opts.profile,
-        schedule: opts.schedule.clone(),
         speed_range_mps: opts.speed_range_mps,
+        replanner: opts.replan.clone().map(Replanner::new),
     };
     let progress = Progress::new(opts.duration_s.ceil() as u64, "tracking (s)");
     let mut vehicle = Stoppable {
@@ -508,6 +233,10 @@ pub fn run_tracking(
             {
                 last_period.pop_front();
             }
+            let k = last_period.len() as f64;
+            sh.mean_pose = last_period.iter().fold((0.0, 0.0, 0.0), |a, p| {
+                (a.0 + p.1 / k, a.1 + p.2 / k, a.2 + p.3 / k)
+            });
             if s.t_s + 1e-9 < next_out {
                 return;
             }
@@ -559,6 +288,8 @@ pub fn run_tracking(
     let steps = std::mem::take(&mut lock(&shared).steps);
     let arrived_t_s = lock(&shared).arrived_t_s;
     let progress_m = lock(&shared).latest.map_or(0.0, |p| p.s_m);
+    let path_length_m = lock(&shared).tracker.track().length_m();
+    let replans = guided.replanner.take().map(|r| r.events);
     let planned_heading = steps
         .iter()
         .map(|s| (s.t_s, schedule.at(s.t_s).heading_ref_rad))
@@ -590,7 +321,8 @@ pub fn run_tracking(
         interrupted,
         arrived_t_s,
         progress_m,
-        path_length_m: path.length_m(),
+        path_length_m,
+        replans,
         controller: controller_name,
         scenario: sc.name(),
         tracking: opts.tracking,
