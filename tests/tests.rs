@@ -8,6 +8,7 @@ mod envelope;
 mod identify;
 mod outputs;
 mod plan;
+mod plan_camera;
 mod plan_proof;
 mod plan_replan;
 mod simulate;

@@ -121,6 +121,14 @@ pub struct Args {
     /// is put in the tank by hand a little off; the plan still starts at the map's start.
     #[arg(long, value_name = "X,Y,DEG", allow_hyphen_values = true)]
     pub track_start: Option<String>,
+    /// Close the loop on an overhead camera instead of the true pose (issue 13 item 5):
+    /// `camera:fps=3,noise_mm=0.5,drop=0.02,seed=7` (the keys of `ipmc simulate
+    /// --measure`); the controller and the line-of-sight law see the latest frame.
+    #[arg(long, value_name = "SPEC")]
+    pub track_camera: Option<String>,
+    /// Time from a frame's capture to the controller, s. Default: one frame period.
+    #[arg(long, value_name = "SECONDS", requires = "track_camera")]
+    pub camera_latency_s: Option<f64>,
 }
 
 /// Parses `--track-start X,Y,DEG`.
@@ -213,6 +221,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (args.track_duration.is_some(), "--track-duration"),
         (args.replan, "--replan"),
         (args.track_start.is_some(), "--track-start"),
+        (args.track_camera.is_some(), "--track-camera"),
     ];
     if args.track.is_none() {
         if let Some((_, flag)) = tracking_only.iter().find(|(given, _)| *given) {
@@ -342,6 +351,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 },
                 speed_range_mps: (map.timing.speed_min_mps, map.timing.speed_max_mps),
                 start: track_start,
+                camera: match &args.track_camera {
+                    Some(text) => {
+                        let spec: ipmc_diagnose::measure::MeasureSpec = text
+                            .parse()
+                            .map_err(|e| anyhow::anyhow!("--track-camera {text}: {e}"))?;
+                        let latency = args.camera_latency_s.unwrap_or(1.0 / spec.rate_hz);
+                        Some((spec, latency))
+                    }
+                    None => None,
+                },
                 replan: replan_setup(args.replan, &map, &world, schedule.as_ref())?,
             };
             let run = track::run_tracking(sc, &world, &report.path, &refs, &opts)?;

@@ -37,8 +37,10 @@ use crate::scenario::{self, Scenario};
 use crate::table::TableWriter;
 
 use adapters::{lock, Guided, Shared, Stoppable, ARRIVED, STOPPED};
+use camera::LoopCamera;
 
 mod adapters;
+mod camera;
 mod figure;
 mod replan;
 mod report;
@@ -144,6 +146,10 @@ pub fn run_tracking(
         arrived_t_s: None,
         schedule: opts.schedule.clone(),
         mean_pose: (start.x_m, start.y_m, start.heading_rad),
+        camera: match &opts.camera {
+            Some((spec, latency_s)) => Some(LoopCamera::new(spec.clone(), *latency_s)?),
+            None => None,
+        },
     }));
     let mut guided = Guided {
         inner,
@@ -205,8 +211,25 @@ pub fn run_tracking(
         opts.duration_s,
         &mut |s: &Sample, _r, c| {
             let mut sh = lock(&shared);
-            let p = sh.tracker.update(Vec2::new(s.x_m, s.y_m));
-            sh.latest = p;
+            let here = Vec2::new(s.x_m, s.y_m);
+            let p = match sh.camera.as_mut() {
+                // The loop sees the latest delivered frame; the statistics stay true.
+                Some(cam) => {
+                    if cam.push(s.t_s, s.x_m, s.y_m, s.heading_rad) {
+                        let f = cam.latest().expect("a frame was delivered");
+                        sh.latest = sh.tracker.update(Vec2::new(f.x_m, f.y_m));
+                        sh.mean_pose = (f.x_m, f.y_m, f.heading_rad);
+                    }
+                    let s0 = sh.tracker.s_m();
+                    let w = opts.tracking.search_window_m;
+                    sh.tracker.track().nearest(here, s0 - 0.25 * w, s0 + w)
+                }
+                None => {
+                    let p = sh.tracker.update(here);
+                    sh.latest = p;
+                    p
+                }
+            };
             // The goal line: through the goal, across its heading. Path following ends when
             // the head crosses it near the goal (an operator stops the fin there).
             let to = Vec2::new(s.x_m, s.y_m) - goal.com();
@@ -233,10 +256,12 @@ pub fn run_tracking(
             {
                 last_period.pop_front();
             }
-            let k = last_period.len() as f64;
-            sh.mean_pose = last_period.iter().fold((0.0, 0.0, 0.0), |a, p| {
-                (a.0 + p.1 / k, a.1 + p.2 / k, a.2 + p.3 / k)
-            });
+            if sh.camera.is_none() {
+                let k = last_period.len() as f64;
+                sh.mean_pose = last_period.iter().fold((0.0, 0.0, 0.0), |a, p| {
+                    (a.0 + p.1 / k, a.1 + p.2 / k, a.2 + p.3 / k)
+                });
+            }
             if s.t_s + 1e-9 < next_out {
                 return;
             }
@@ -289,6 +314,15 @@ pub fn run_tracking(
     let arrived_t_s = lock(&shared).arrived_t_s;
     let progress_m = lock(&shared).latest.map_or(0.0, |p| p.s_m);
     let path_length_m = lock(&shared).tracker.track().length_m();
+    let camera = lock(&shared).camera.as_ref().map(|c| {
+        format!(
+            "{} fps, {:.2} s latency: {} frames, {} lost",
+            c.fps(),
+            c.latency_s(),
+            c.captured,
+            c.lost
+        )
+    });
     let replans = guided.replanner.take().map(|r| r.events);
     let planned_heading = steps
         .iter()
@@ -323,6 +357,7 @@ pub fn run_tracking(
         progress_m,
         path_length_m,
         replans,
+        camera,
         controller: controller_name,
         scenario: sc.name(),
         tracking: opts.tracking,

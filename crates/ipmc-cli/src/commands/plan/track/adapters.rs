@@ -14,6 +14,7 @@ use ipmc_plan::{
     TrackingConfig,
 };
 
+use super::camera::LoopCamera;
 use super::replan::Replanner;
 use crate::progress::Progress;
 use crate::shutdown;
@@ -36,6 +37,8 @@ pub(super) struct Shared {
     /// The head's pose averaged over the last stroke (x, y, heading), what a replan
     /// starts from.
     pub(super) mean_pose: (f64, f64, f64),
+    /// `--track-camera`: the loop sees the camera's frames instead of the true pose.
+    pub(super) camera: Option<LoopCamera>,
 }
 
 pub(super) fn lock(shared: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
@@ -96,6 +99,17 @@ impl Controller for Guided {
         dt_s: f64,
     ) -> Result<Command, ControlError> {
         let mut sh = lock(&self.shared);
+        // With the camera in the loop the controller sees its frames: the latest heading and
+        // the speed over the last second of frames (at rest until two have arrived).
+        let seen = match sh.camera.as_ref() {
+            Some(cam) => Measurement {
+                t_s: measurement.t_s,
+                speed_mps: cam.speed_mps().unwrap_or(0.0),
+                heading_rad: cam.latest().map_or(sh.mean_pose.2, |f| f.heading_rad),
+            },
+            None => *measurement,
+        };
+        let measurement = &seen;
         if let (Some(rp), Some(p)) = (self.replanner.as_mut(), sh.latest) {
             if let Some((path, schedule)) = rp.check(measurement.t_s, &p, sh.mean_pose) {
                 sh.tracker =

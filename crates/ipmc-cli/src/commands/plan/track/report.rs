@@ -37,6 +37,9 @@ pub fn print_report(run: &TrackRun, world: &World) {
             ""
         }
     );
+    if let Some(c) = &run.camera {
+        println!("camera:        {c} (the loop sees only the delivered frames)");
+    }
     println!(
         "cross-track:   max {:.2} mm at t = {:.1} s, RMS {:.2} mm (distance of the head's centre of mass from the planned path)",
         run.max_cross_track_m * 1e3,

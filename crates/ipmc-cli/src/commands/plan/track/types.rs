@@ -47,6 +47,8 @@ pub struct TrackOptions {
     pub start: Option<ipmc_plan::Pose>,
     /// `--replan`: plan again from the actual pose when off the path.
     pub replan: Option<super::ReplanSetup>,
+    /// `--track-camera`: the camera spec and its latency (s) in the loop.
+    pub camera: Option<(ipmc_diagnose::measure::MeasureSpec, f64)>,
 }
 
 /// One output row (the columns of [`TRACK_COLUMNS`]).
@@ -133,6 +135,8 @@ pub struct TrackRun {
     pub path_length_m: f64,
     /// `--replan`: every replan tried (`None` without `--replan`).
     pub replans: Option<Vec<super::ReplanEvent>>,
+    /// `--track-camera`: rate, latency and frame counts, for the report.
+    pub camera: Option<String>,
     /// Controller kind, for reports.
     pub controller: String,
     /// Scenario name.
