@@ -17,7 +17,7 @@ use super::greedy::advance_arc;
 use crate::geometry::{wrap_two_pi, Vec2};
 use crate::map::{LatticeConfig, Pose};
 use crate::path::{Path, PathSample, PlannerKind};
-use crate::world::World;
+use crate::world::{SweptStep, World};
 
 /// How the fallback search ended without a path.
 #[derive(Debug, Clone, PartialEq)]
@@ -257,19 +257,11 @@ pub fn hybrid_astar(
             }
         }
         for &kappa in &curvatures {
-            let mut p = node.pose;
-            let mut ok = true;
-            for _ in 0..sub {
-                let q = advance_arc(&p, kappa, ds);
-                if world.step_hit(&p, &q, ds).is_some() {
-                    ok = false;
-                    break;
-                }
-                p = q;
-            }
-            if !ok {
+            let end = (0..sub).fold(node.pose, |p, _| advance_arc(&p, kappa, ds));
+            if !primitive_free(world, &node.pose, &end, kappa, sub, ds) {
                 continue;
             }
+            let p = end;
             let ck = key(&p);
             if closed.contains(&ck) {
                 continue;
@@ -304,6 +296,41 @@ pub fn hybrid_astar(
         }
     }
     Err(SearchFailure::Exhausted { expanded })
+}
+
+/// Whether the arc of curvature `kappa` from `start` to `end` (`sub` sub-steps of `ds`)
+/// is free, with the same answer as testing every sub-step's swept region (the test the
+/// verification repeats): first one region for the whole arc, the sub-steps only when it
+/// touches something. Every sub-step's region lies within the whole arc's hull grown by
+/// the arc's own margin plus one sub-step (the sub-step's turned-in-place line is its end
+/// line moved back by at most `ds`) plus a sub-step's margin, so a free whole-arc region
+/// grown by that much proves every sub-step free. In open water that is one query
+/// instead of `sub`.
+fn primitive_free(
+    world: &World,
+    start: &Pose,
+    end: &Pose,
+    kappa: f64,
+    sub: usize,
+    ds: f64,
+) -> bool {
+    let r = world.problem.vehicle.length_m;
+    let dth = kappa.abs() * ds;
+    let fine_margin = (ds * dth + r * dth * dth) / 8.0;
+    let mut whole = SweptStep::new(start, end, ds * sub as f64, r);
+    whole.margin_m += ds + fine_margin;
+    if world.swept_hit(&whole).is_none() {
+        return true;
+    }
+    let mut p = *start;
+    for _ in 0..sub {
+        let q = advance_arc(&p, kappa, ds);
+        if world.step_hit(&p, &q, ds).is_some() {
+            return false;
+        }
+        p = q;
+    }
+    true
 }
 
 /// The first collision-free Dubins path from `from` to `goal`, sampled every `step_m` or
