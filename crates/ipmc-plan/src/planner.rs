@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use crate::error::PlanError;
 use crate::geometry::wrap_angle;
-use crate::map::{Fallback, MapConfig, PlannerConfig};
+use crate::map::{Fallback, LatticeConfig, MapConfig, PlannerConfig};
 use crate::path::Path;
 use crate::search::{greedy_search, hybrid_astar, GreedyOutcome};
 use crate::verify::verify_path;
@@ -71,7 +71,17 @@ pub fn plan(world: &World, cfg: &PlannerConfig) -> Result<PlanReport, PlanError>
                 reason: format!("{why}; the fallback is disabled (planner.fallback: none)"),
             });
         }
-        match hybrid_astar(world, &cfg.lattice, cfg.step_m) {
+        // Coarse lattice first; a path it finds is verified like any other.
+        let coarse = cfg.lattice.coarse_first.then(|| LatticeConfig {
+            cell_m: 2.0 * cfg.lattice.cell_m,
+            primitive_length_m: 2.0 * cfg.lattice.primitive_length_m,
+            max_expansions: cfg.lattice.max_expansions / 10,
+            ..cfg.lattice.clone()
+        });
+        let coarse_path = coarse
+            .and_then(|lat| hybrid_astar(world, &lat, cfg.step_m).ok())
+            .filter(|p| verify_path(world, p).is_ok());
+        match coarse_path.map_or_else(|| hybrid_astar(world, &cfg.lattice, cfg.step_m), Ok) {
             Ok(p) => {
                 verify_path(world, &p)?;
                 path = Some(p);

@@ -281,20 +281,42 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Err(e) => return Err(e.into()),
     };
 
-    print_report(&args.map, &map, &world, &report);
-    let schedule = match &world.problem.turn_limits {
-        Some(limits) => match SpeedSchedule::new(&report.path, &map.timing, limits) {
-            Ok(s) => Some(s),
-            Err(PlanError::NoPath { reason }) => {
-                eprintln!("{}: the plan is refused: {reason}", args.map.display());
-                if let Some(svg_path) = &args.svg {
-                    svg::write_svg(svg_path, &world, Some(&report), None)?;
-                    eprintln!("drew the refused path: {}", svg_path.display());
-                }
-                return Ok(ExitCode::from(1));
+    // Inside the envelope: when the coarse lattice's path holds a heading the vehicle
+    // cannot (its arcs turn in 40 mm pieces), the fine lattice may find one it can.
+    let mut report = report;
+    let mut schedule = world
+        .problem
+        .turn_limits
+        .as_ref()
+        .map(|limits| SpeedSchedule::new(&report.path, &map.timing, limits));
+    if matches!(schedule, Some(Err(PlanError::NoPath { .. })))
+        && map.planner.lattice.coarse_first
+        && report.path.planner == ipmc_plan::PlannerKind::HybridAStar
+    {
+        let mut fine = map.planner.clone();
+        fine.lattice.coarse_first = false;
+        if let Ok(r) = plan(&world, &fine) {
+            let limits = world.problem.turn_limits.as_ref().expect("checked above");
+            let s = SpeedSchedule::new(&r.path, &map.timing, limits);
+            if s.is_ok() {
+                println!("note:          the coarse lattice's path was refused inside the envelope; planned again on the fine lattice");
+                report = r;
+                schedule = Some(s);
             }
-            Err(e) => return Err(located(&file, e)),
-        },
+        }
+    }
+    print_report(&args.map, &map, &world, &report);
+    let schedule = match schedule {
+        Some(Ok(s)) => Some(s),
+        Some(Err(PlanError::NoPath { reason })) => {
+            eprintln!("{}: the plan is refused: {reason}", args.map.display());
+            if let Some(svg_path) = &args.svg {
+                svg::write_svg(svg_path, &world, Some(&report), None)?;
+                eprintln!("drew the refused path: {}", svg_path.display());
+            }
+            return Ok(ExitCode::from(1));
+        }
+        Some(Err(e)) => return Err(located(&file, e)),
         None => None,
     };
     let refs = match &schedule {

@@ -207,6 +207,16 @@ pub struct LatticeConfig {
     /// need under 500; exhausting the budget takes about 2 s on a laptop core).
     #[serde(default = "default_max_expansions")]
     pub max_expansions: usize,
+    /// Search a lattice twice as coarse first (cells and primitives of double size, a
+    /// tenth of the budget) and fall back to this one only when it finds nothing. Default
+    /// true: on the Table 7.1 map the coarse pass plans in about a third of the time, the
+    /// path 1 % longer; the same curvature set and the same exact collision checks apply.
+    #[serde(default = "default_coarse_first")]
+    pub coarse_first: bool,
+}
+
+fn default_coarse_first() -> bool {
+    true
 }
 
 /// Time discretization (ch 7.2).
@@ -317,6 +327,7 @@ impl Default for LatticeConfig {
             cell_m: default_cell_m(),
             heading_bins: default_heading_bins(),
             primitive_length_m: default_primitive_length_m(),
+            coarse_first: default_coarse_first(),
             max_expansions: default_max_expansions(),
         }
     }

@@ -103,12 +103,24 @@ impl Replanner {
             .ok_or_else(|| "no envelope to plan inside".to_string())?;
         let world =
             World::new(problem, self.setup.planner.edge_error_m).map_err(|e| e.to_string())?;
+        let schedule_of = |path: &Path| {
+            let mut timing = self.setup.timing.clone();
+            timing.time_span_s = path.length_m() / self.setup.pace_mps;
+            timing.ramp_s = None;
+            SpeedSchedule::new(path, &timing, &limits).map_err(|e| e.to_string())
+        };
         let report = plan(&world, &self.setup.planner).map_err(|e| e.to_string())?;
-        let mut timing = self.setup.timing.clone();
-        timing.time_span_s = report.path.length_m() / self.setup.pace_mps;
-        timing.ramp_s = None;
-        let schedule =
-            SpeedSchedule::new(&report.path, &timing, &limits).map_err(|e| e.to_string())?;
-        Ok((report.path, schedule))
+        match schedule_of(&report.path) {
+            Ok(s) => Ok((report.path, s)),
+            // As for the first plan: the fine lattice when the coarse path is refused.
+            Err(why) if self.setup.planner.lattice.coarse_first => {
+                let mut fine = self.setup.planner.clone();
+                fine.lattice.coarse_first = false;
+                let r = plan(&world, &fine).map_err(|_| why.clone())?;
+                let s = schedule_of(&r.path).map_err(|_| why)?;
+                Ok((r.path, s))
+            }
+            Err(why) => Err(why),
+        }
     }
 }
