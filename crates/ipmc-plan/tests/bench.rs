@@ -5,7 +5,7 @@
 //! Targets from the issue: the Table 7.1 map in under 100 ms, a 100-obstacle map in under
 //! 1 s (median of repeated runs, verification included). With the default 5 mm margin the
 //! greedy search plans only the lower-corner variant of the Table 7.1 map; table-7-1.yaml
-//! goes to the fallback, which is held to the 1 s of the other fallback maps.
+//! goes to the fallback (coarse lattice first), held to the same 100 ms.
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -41,7 +41,7 @@ fn median_time(name: &str, runs: usize) -> (Duration, Duration, String) {
 fn planning_time_targets() {
     for (name, target) in [
         ("table-7-1-lower-corner.yaml", Duration::from_millis(100)),
-        ("table-7-1.yaml", Duration::from_secs(1)),
+        ("table-7-1.yaml", Duration::from_millis(100)),
         ("narrow-gap.yaml", Duration::from_secs(1)),
         ("dead-end.yaml", Duration::from_secs(1)),
         ("obstacles-50.yaml", Duration::from_secs(1)),
