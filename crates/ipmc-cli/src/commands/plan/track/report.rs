@@ -164,6 +164,41 @@ fn first_stall(record: &ClosedLoopRecord, min_s: f64) -> Option<(f64, f64)> {
         .map(|t0| (t0, last_t))
 }
 
+/// The `--replan` line: how many replans, and each one's time, pose and outcome.
+fn print_replans(events: &[ReplanEvent], threshold_m: f64) {
+    let done = events.iter().filter(|e| e.outcome.is_ok()).count();
+    println!(
+        "replans:       {done} ({} tried; off the path by more than {:.1} mm)",
+        events.len(),
+        threshold_m * 1e3
+    );
+    const SHOWN: usize = 8;
+    for e in events.iter().take(SHOWN) {
+        let what = match &e.outcome {
+            Ok(len) => format!("new path {len:.3} m"),
+            Err(why) => format!("no new path: {why}; kept the old one"),
+        };
+        println!(
+            "               t = {:.1} s at ({:.3}, {:.3}) m, {:.1} deg, {:+.1} mm off: {what}",
+            e.t_s,
+            e.from.x_m,
+            e.from.y_m,
+            e.from.heading_rad.to_degrees(),
+            e.cross_track_m * 1e3
+        );
+    }
+    if events.len() > SHOWN {
+        let failed = events[SHOWN..]
+            .iter()
+            .filter(|e| e.outcome.is_err())
+            .count();
+        println!(
+            "               ... {} more ({failed} of them without a new path)",
+            events.len() - SHOWN
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,40 +247,5 @@ mod tests {
         assert!(first_stall(&rec, 6.0).is_none());
         let (t0, _) = first_stall(&rec, 0.5).unwrap();
         assert!((t0 - 10.0).abs() < 1e-9, "{t0}");
-    }
-}
-
-/// The `--replan` line: how many replans, and each one's time, pose and outcome.
-fn print_replans(events: &[ReplanEvent], threshold_m: f64) {
-    let done = events.iter().filter(|e| e.outcome.is_ok()).count();
-    println!(
-        "replans:       {done} ({} tried; off the path by more than {:.1} mm)",
-        events.len(),
-        threshold_m * 1e3
-    );
-    const SHOWN: usize = 8;
-    for e in events.iter().take(SHOWN) {
-        let what = match &e.outcome {
-            Ok(len) => format!("new path {len:.3} m"),
-            Err(why) => format!("no new path: {why}; kept the old one"),
-        };
-        println!(
-            "               t = {:.1} s at ({:.3}, {:.3}) m, {:.1} deg, {:+.1} mm off: {what}",
-            e.t_s,
-            e.from.x_m,
-            e.from.y_m,
-            e.from.heading_rad.to_degrees(),
-            e.cross_track_m * 1e3
-        );
-    }
-    if events.len() > SHOWN {
-        let failed = events[SHOWN..]
-            .iter()
-            .filter(|e| e.outcome.is_err())
-            .count();
-        println!(
-            "               ... {} more ({failed} of them without a new path)",
-            events.len() - SHOWN
-        );
     }
 }
