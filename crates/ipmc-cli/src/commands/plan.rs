@@ -39,8 +39,6 @@ pub const CSV_COLUMNS: [&str; 5] = [
 /// Options of `ipmc plan`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
-  ipmc plan scenarios/maps/table-7-1.yaml
-      # refused (exit 1) for the tethered vehicle, with the reason: its last corner
   ipmc plan scenarios/maps/table-7-1.yaml --no-envelope --out refs.csv --svg map.svg
       # the seed's planner and timing only (Table 7.1, ch 7.2)
   ipmc plan scenarios/maps/narrow-gap.yaml --svg gap.svg      # fallback, inside the envelope
@@ -52,6 +50,8 @@ pub const CSV_COLUMNS: [&str; 5] = [
   ipmc plan scenarios/maps/short-swerve.yaml --track scenarios/control-ch5.yaml
       # a 100 s path, the scenario's own controller (here the ch 5 P law)
 
+Inside the tethered vehicle's envelope the Table 7.1 map is refused (exit status 1, with the
+reason: its path holds the course further from the bias-free heading than a bias buys).
 Put MAP before --track: a bare --track takes the embedded default vehicle (Tables 4.1-4.3).
 Tracking defaults come from the map's `tracking:` section (mode: los, lookahead_m: 0.02).
 A collision of the actual path is reported as a warning; it does not change the exit status.
