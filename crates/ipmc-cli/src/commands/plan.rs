@@ -39,17 +39,19 @@ pub const CSV_COLUMNS: [&str; 5] = [
 /// Options of `ipmc plan`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
-  ipmc plan scenarios/maps/table-7-1.yaml
-  ipmc plan scenarios/maps/table-7-1.yaml --out refs.csv --svg map.svg
-  ipmc plan scenarios/maps/dead-end.yaml --svg dead-end.svg   # fallback
+  ipmc plan scenarios/maps/table-7-1.yaml --no-envelope --out refs.csv --svg map.svg
+      # the seed's planner and timing only (Table 7.1, ch 7.2)
+  ipmc plan scenarios/maps/narrow-gap.yaml --svg gap.svg      # fallback, inside the envelope
   ipmc plan scenarios/maps/obstacles-100.yaml --bench 20       # timing
-  ipmc plan scenarios/maps/table-7-1.yaml --track --svg fig7-6.svg --track-svg fig7-7.svg
-      # ch 7.3: the tethered vehicle follows the references with the ch 7 PI controller
-  ipmc plan scenarios/maps/table-7-1.yaml --track --track-mode los --track-out track.csv
-      # the same with line-of-sight correction toward the planned path
+  ipmc plan scenarios/maps/narrow-gap.yaml --track --svg fig7-6.svg --track-svg fig7-7.svg
+      # ch 7.3: the tethered vehicle follows the path with the ch 7 PI controller
+  ipmc plan scenarios/maps/table-7-1.yaml --no-envelope --track --track-mode seed
+      # the seed's time-only scheme on the seed's map
   ipmc plan scenarios/maps/short-swerve.yaml --track scenarios/control-ch5.yaml
-      # a 50 s path, the scenario's own controller (here the ch 5 P law)
+      # a 100 s path, the scenario's own controller (here the ch 5 P law)
 
+Inside the tethered vehicle's envelope the Table 7.1 map is refused (exit status 1, with the
+reason: its path holds the course further from the bias-free heading than a bias buys).
 Put MAP before --track: a bare --track takes the embedded default vehicle (Tables 4.1-4.3).
 Tracking defaults come from the map's `tracking:` section (mode: los, lookahead_m: 0.02).
 A collision of the actual path is reported as a warning; it does not change the exit status.
@@ -110,6 +112,37 @@ pub struct Args {
     /// Draw speed, heading, voltage and cross-track against time (fig 7.7) here.
     #[arg(long, value_name = "PATH")]
     pub track_svg: Option<PathBuf>,
+    /// Plan again from the actual pose whenever the vehicle is further off the path than
+    /// tracking.replan_cross_track_m (default 0.010 m; at most every
+    /// tracking.replan_interval_s, default 5 s). Needs `los` mode and the envelope.
+    #[arg(long)]
+    pub replan: bool,
+    /// Place the vehicle here instead of the map's start (x_m,y_m,heading_deg), as when it
+    /// is put in the tank by hand a little off; the plan still starts at the map's start.
+    #[arg(long, value_name = "X,Y,DEG", allow_hyphen_values = true)]
+    pub track_start: Option<String>,
+    /// Close the loop on an overhead camera instead of the true pose (issue 13 item 5):
+    /// `camera:fps=3,noise_mm=0.5,drop=0.02,seed=7` (the keys of `ipmc simulate
+    /// --measure`); the controller and the line-of-sight law see the latest frame.
+    #[arg(long, value_name = "SPEC")]
+    pub track_camera: Option<String>,
+    /// Time from a frame's capture to the controller, s. Default: one frame period.
+    #[arg(long, value_name = "SECONDS", requires = "track_camera")]
+    pub camera_latency_s: Option<f64>,
+}
+
+/// Parses `--track-start X,Y,DEG`.
+fn parse_track_start(text: &str) -> anyhow::Result<ipmc_plan::Pose> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let nums: Option<Vec<f64>> = parts.iter().map(|p| p.parse().ok()).collect();
+    match nums {
+        Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
+            Ok(ipmc_plan::Pose::new(v[0], v[1], v[2].to_radians()))
+        }
+        _ => anyhow::bail!(
+            "--track-start {text}: give x_m,y_m,heading_deg as three numbers, e.g. --track-start 0.11,0.06,10"
+        ),
+    }
 }
 
 /// `--track-mode` values.
@@ -186,6 +219,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (args.track_mode.is_some(), "--track-mode"),
         (args.lookahead_m.is_some(), "--lookahead-m"),
         (args.track_duration.is_some(), "--track-duration"),
+        (args.replan, "--replan"),
+        (args.track_start.is_some(), "--track-start"),
+        (args.track_camera.is_some(), "--track-camera"),
     ];
     if args.track.is_none() {
         if let Some((_, flag)) = tracking_only.iter().find(|(given, _)| *given) {
@@ -245,20 +281,42 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Err(e) => return Err(e.into()),
     };
 
-    print_report(&args.map, &map, &world, &report);
-    let schedule = match &world.problem.turn_limits {
-        Some(limits) => match SpeedSchedule::new(&report.path, &map.timing, limits) {
-            Ok(s) => Some(s),
-            Err(PlanError::NoPath { reason }) => {
-                eprintln!("{}: the plan is refused: {reason}", args.map.display());
-                if let Some(svg_path) = &args.svg {
-                    svg::write_svg(svg_path, &world, Some(&report), None)?;
-                    eprintln!("drew the refused path: {}", svg_path.display());
-                }
-                return Ok(ExitCode::from(1));
+    // Inside the envelope: when the coarse lattice's path holds a heading the vehicle
+    // cannot (its arcs turn in 40 mm pieces), the fine lattice may find one it can.
+    let mut report = report;
+    let mut schedule = world
+        .problem
+        .turn_limits
+        .as_ref()
+        .map(|limits| SpeedSchedule::new(&report.path, &map.timing, limits));
+    if matches!(schedule, Some(Err(PlanError::NoPath { .. })))
+        && map.planner.lattice.coarse_first
+        && report.path.planner == ipmc_plan::PlannerKind::HybridAStar
+    {
+        let mut fine = map.planner.clone();
+        fine.lattice.coarse_first = false;
+        if let Ok(r) = plan(&world, &fine) {
+            let limits = world.problem.turn_limits.as_ref().expect("checked above");
+            let s = SpeedSchedule::new(&r.path, &map.timing, limits);
+            if s.is_ok() {
+                println!("note:          the coarse lattice's path was refused inside the envelope; planned again on the fine lattice");
+                report = r;
+                schedule = Some(s);
             }
-            Err(e) => return Err(located(&file, e)),
-        },
+        }
+    }
+    print_report(&args.map, &map, &world, &report);
+    let schedule = match schedule {
+        Some(Ok(s)) => Some(s),
+        Some(Err(PlanError::NoPath { reason })) => {
+            eprintln!("{}: the plan is refused: {reason}", args.map.display());
+            if let Some(svg_path) = &args.svg {
+                svg::write_svg(svg_path, &world, Some(&report), None)?;
+                eprintln!("drew the refused path: {}", svg_path.display());
+            }
+            return Ok(ExitCode::from(1));
+        }
+        Some(Err(e)) => return Err(located(&file, e)),
         None => None,
     };
     let refs = match &schedule {
@@ -285,6 +343,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         write_csv(out, &args.map, &report, &refs)?;
         println!("csv:           {}", out.display());
     }
+    let track_start = args
+        .track_start
+        .as_deref()
+        .map(parse_track_start)
+        .transpose()?;
     let tracked = match &scenario {
         Some(sc) => {
             crate::shutdown::install();
@@ -309,6 +372,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     ),
                 },
                 speed_range_mps: (map.timing.speed_min_mps, map.timing.speed_max_mps),
+                start: track_start,
+                camera: match &args.track_camera {
+                    Some(text) => {
+                        let spec: ipmc_diagnose::measure::MeasureSpec = text
+                            .parse()
+                            .map_err(|e| anyhow::anyhow!("--track-camera {text}: {e}"))?;
+                        let latency = args.camera_latency_s.unwrap_or(1.0 / spec.rate_hz);
+                        Some((spec, latency))
+                    }
+                    None => None,
+                },
+                replan: replan_setup(args.replan, &map, &world, schedule.as_ref())?,
             };
             let run = track::run_tracking(sc, &world, &report.path, &refs, &opts)?;
             track::print_report(&run, &world);
@@ -334,6 +409,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `--replan`'s settings, or `None` without the flag; an error when the mode or the
+/// missing envelope cannot replan.
+fn replan_setup(
+    on: bool,
+    map: &MapConfig,
+    world: &World,
+    schedule: Option<&SpeedSchedule>,
+) -> anyhow::Result<Option<track::ReplanSetup>> {
+    if !on {
+        return Ok(None);
+    }
+    if map.tracking.mode != TrackMode::Los {
+        anyhow::bail!("--replan needs path following: drop `--track-mode seed` (the seed's scheme never looks at the position)");
+    }
+    let Some(s) = schedule else {
+        anyhow::bail!("--replan plans inside the vehicle's envelope: drop --no-envelope");
+    };
+    Ok(Some(track::ReplanSetup {
+        problem: world.problem.clone(),
+        planner: map.planner.clone(),
+        timing: map.timing.clone(),
+        threshold_m: map.tracking.replan_cross_track_m,
+        min_interval_s: map.tracking.replan_interval_s,
+        pace_mps: s.length_m() / s.duration_s().max(1e-9),
+    }))
+}
+
 /// The envelope's frontier as the planner's numbers.
 fn turn_limits(vehicle: &str, e: &ipmc_control::envelope::Envelope) -> TurnLimitsConfig {
     TurnLimitsConfig {
@@ -354,6 +456,7 @@ fn turn_limits(vehicle: &str, e: &ipmc_control::envelope::Envelope) -> TurnLimit
             e.frontier.straight_speed_max_mps,
         ],
         use_fraction: 0.7,
+        lead_use_fraction: 1.0,
     }
 }
 

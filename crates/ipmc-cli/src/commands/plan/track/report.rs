@@ -6,7 +6,7 @@
 use ipmc_control::closed_loop::ClosedLoopRecord;
 use ipmc_plan::{wrap_angle, TrackMode, World};
 
-use super::TrackRun;
+use super::{ReplanEvent, TrackRun};
 
 /// Prints the tracking report: cross-track deviation, final errors, the controller's
 /// metrics and the clearance of the actual path (a collision is a warning, not an error).
@@ -37,6 +37,9 @@ pub fn print_report(run: &TrackRun, world: &World) {
             ""
         }
     );
+    if let Some(c) = &run.camera {
+        println!("camera:        {c} (the loop sees only the delivered frames)");
+    }
     println!(
         "cross-track:   max {:.2} mm at t = {:.1} s, RMS {:.2} mm (distance of the head's centre of mass from the planned path)",
         run.max_cross_track_m * 1e3,
@@ -66,6 +69,9 @@ pub fn print_report(run: &TrackRun, world: &World) {
             if run.max_cross_track_m > 0.05 { ", having left the path" } else { ", too slow for the time given (--track-duration)" }
         ),
         None => {}
+    }
+    if let Some(events) = &run.replans {
+        print_replans(events, run.tracking.replan_cross_track_m);
     }
     let m = ipmc_control::metrics::compute(&run.record);
     println!(
@@ -156,6 +162,41 @@ fn first_stall(record: &ClosedLoopRecord, min_s: f64) -> Option<(f64, f64)> {
     start
         .filter(|t0| last_t - t0 >= min_s)
         .map(|t0| (t0, last_t))
+}
+
+/// The `--replan` line: how many replans, and each one's time, pose and outcome.
+fn print_replans(events: &[ReplanEvent], threshold_m: f64) {
+    let done = events.iter().filter(|e| e.outcome.is_ok()).count();
+    println!(
+        "replans:       {done} ({} tried; off the path by more than {:.1} mm)",
+        events.len(),
+        threshold_m * 1e3
+    );
+    const SHOWN: usize = 8;
+    for e in events.iter().take(SHOWN) {
+        let what = match &e.outcome {
+            Ok(len) => format!("new path {len:.3} m"),
+            Err(why) => format!("no new path: {why}; kept the old one"),
+        };
+        println!(
+            "               t = {:.1} s at ({:.3}, {:.3}) m, {:.1} deg, {:+.1} mm off: {what}",
+            e.t_s,
+            e.from.x_m,
+            e.from.y_m,
+            e.from.heading_rad.to_degrees(),
+            e.cross_track_m * 1e3
+        );
+    }
+    if events.len() > SHOWN {
+        let failed = events[SHOWN..]
+            .iter()
+            .filter(|e| e.outcome.is_err())
+            .count();
+        println!(
+            "               ... {} more ({failed} of them without a new path)",
+            events.len() - SHOWN
+        );
+    }
 }
 
 #[cfg(test)]
