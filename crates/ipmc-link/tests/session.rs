@@ -1,141 +1,16 @@
 //! The drive session against the emulated vehicle over a fake transport, on a manual clock:
 //! the safety behaviour of `ipmc drive` without hardware and without waiting.
 
-use ipmc_link::emulator::{Firmware, FirmwareConfig, RadioBridge, RadioIdentity};
-use ipmc_link::transport::{fake_pair, FakeConnector, FakeControl, FakeTransport, FaultConfig};
+mod common;
+
+use common::{all_modes, assert_pose_timeout, idle_telemetry, sine, Rig, DT};
+use ipmc_link::emulator::{RadioBridge, RadioIdentity};
+use ipmc_link::transport::{fake_pair, FaultConfig};
 use ipmc_link::xbee::ApiMode;
 use ipmc_link::{
-    LinkConfig, LinkMode, Message, Outcome, PhaseName, RadioFamily, Session, SessionEvent,
-    Setpoint, StopReason, SupervisorConfig, Transport, VehicleState, Warning,
+    LinkConfig, LinkMode, Message, PhaseName, RadioFamily, Session, SessionEvent, Setpoint,
+    StopReason, SupervisorConfig, Transport, VehicleState, Warning,
 };
-
-const DT: f64 = 0.01;
-
-struct Rig {
-    session: Session<FakeConnector>,
-    vehicle_end: FakeTransport,
-    control: FakeControl,
-    bridge: RadioBridge,
-    firmware: Firmware,
-    /// The vehicle's microcontroller answers (false: powered off behind a live radio).
-    vehicle_alive: bool,
-    t: f64,
-    events: Vec<(f64, SessionEvent)>,
-    /// Messages the firmware received, with their times.
-    vehicle_rx: Vec<(f64, Message)>,
-}
-
-fn sine(a: f64, b: f64) -> Setpoint {
-    Setpoint {
-        amplitude_v: a,
-        bias_v: b,
-        frequency_hz: 2.0,
-    }
-}
-
-impl Rig {
-    fn new(
-        mode: LinkMode,
-        to_vehicle: FaultConfig,
-        to_pc: FaultConfig,
-        config: SupervisorConfig,
-    ) -> Rig {
-        let link = LinkConfig::new(mode, RadioFamily::Zigbee);
-        let (pc_end, vehicle_end, control, connector) =
-            fake_pair("fake-xbee", to_vehicle, to_pc, 7);
-        Rig {
-            session: Session::new(connector, pc_end, link, config, 0.0).unwrap(),
-            vehicle_end,
-            control,
-            bridge: RadioBridge::new(link, RadioIdentity::default()),
-            firmware: Firmware::new(FirmwareConfig::default(), 0.0).unwrap(),
-            vehicle_alive: true,
-            t: 0.0,
-            events: Vec::new(),
-            vehicle_rx: Vec::new(),
-        }
-    }
-
-    fn clean(mode: LinkMode) -> Rig {
-        Rig::new(
-            mode,
-            FaultConfig::NONE,
-            FaultConfig::NONE,
-            SupervisorConfig::default(),
-        )
-    }
-
-    fn vehicle_step(&mut self) {
-        let mut buf = [0u8; 512];
-        let n = match self.vehicle_end.read(&mut buf) {
-            Ok(n) => n,
-            Err(_) => {
-                // The cable is out; once it is back, the emulator's end works again.
-                self.vehicle_end = self.control.reopen_b();
-                0
-            }
-        };
-        let out = self.bridge.from_pc(&buf[..n]);
-        let mut reply = out.to_pc;
-        if self.vehicle_alive {
-            for p in out.to_vehicle {
-                if let Ok(m) = Message::parse(&p) {
-                    self.vehicle_rx.push((self.t, m));
-                }
-                for m in self.firmware.handle_payload(self.t, &p) {
-                    reply.extend(self.bridge.to_pc(&m.to_bytes()));
-                }
-            }
-            for m in self.firmware.poll(self.t) {
-                reply.extend(self.bridge.to_pc(&m.to_bytes()));
-            }
-        }
-        if !reply.is_empty() {
-            let _ = self.vehicle_end.write_all(&reply);
-        }
-    }
-
-    /// Runs until `t_end` or the end of the run; `each` is called every step before it.
-    fn run_until(&mut self, t_end: f64, mut each: impl FnMut(&mut Rig)) -> Option<Outcome> {
-        while self.t < t_end - 1e-9 {
-            each(self);
-            self.vehicle_step();
-            let t = self.t;
-            for e in self.session.step(t) {
-                let done = match &e {
-                    SessionEvent::Finished(o) => Some(o.clone()),
-                    _ => None,
-                };
-                self.events.push((t, e));
-                if let Some(o) = done {
-                    // Let the vehicle read the last Stop.
-                    self.vehicle_step();
-                    return Some(o);
-                }
-            }
-            self.t += DT;
-        }
-        None
-    }
-
-    fn sent(&self) -> Vec<(f64, Message)> {
-        self.events
-            .iter()
-            .filter_map(|(t, e)| match e {
-                SessionEvent::Sent { message, .. } => Some((*t, *message)),
-                _ => None,
-            })
-            .collect()
-    }
-}
-
-fn all_modes() -> [LinkMode; 3] {
-    [
-        LinkMode::Api(ApiMode::Unescaped),
-        LinkMode::Api(ApiMode::Escaped),
-        LinkMode::Transparent,
-    ]
-}
 
 #[test]
 fn drives_the_vehicle_and_stops_it_at_the_end() {
@@ -305,12 +180,7 @@ fn a_silent_pose_source_stops_the_vehicle() {
         pose_timeout_s: Some(1.0),
         ..SupervisorConfig::default()
     };
-    let mut rig = Rig::new(
-        LinkMode::Api(ApiMode::Unescaped),
-        FaultConfig::NONE,
-        FaultConfig::NONE,
-        config,
-    );
+    let mut rig = Rig::with_config(LinkMode::Api(ApiMode::Unescaped), config);
     rig.session.set_setpoint(sine(3.0, 0.0)).unwrap();
     // A camera at 3 frames/s (ch 4.6) that stops at t = 3 s.
     let mut next_pose = 0.0;
@@ -324,18 +194,8 @@ fn a_silent_pose_source_stops_the_vehicle() {
             }
         })
         .unwrap();
-    match outcome.reason {
-        StopReason::PoseTimeout { silent_s } => {
-            assert!((1.0..1.05).contains(&silent_s), "{silent_s}")
-        }
-        other => panic!("{other:?}"),
-    }
+    assert_pose_timeout(&outcome, last_pose);
     assert!(outcome.stop_confirmed);
-    assert!(
-        (outcome.t_s - last_pose - 1.0).abs() < 0.05,
-        "{} {last_pose}",
-        outcome.t_s
-    );
     assert_eq!(rig.firmware.state(), VehicleState::Stopped);
 }
 
@@ -359,8 +219,7 @@ fn a_lost_port_is_reopened_with_backoff_and_the_vehicle_kept_stopped() {
     let mut rig = Rig::clean(LinkMode::Api(ApiMode::Escaped));
     rig.session.set_setpoint(sine(3.0, 0.0)).unwrap();
     rig.run_until(2.0, |_| {});
-    rig.control.disconnect();
-    rig.control.set_connectable(false);
+    rig.pull_port();
     let lost_at = rig.t;
     assert!(rig
         .run_until(6.0, |r| {
@@ -416,16 +275,10 @@ fn a_port_that_stays_gone_ends_the_run() {
         reconnect_timeout_s: 1.5,
         ..SupervisorConfig::default()
     };
-    let mut rig = Rig::new(
-        LinkMode::Api(ApiMode::Escaped),
-        FaultConfig::NONE,
-        FaultConfig::NONE,
-        config,
-    );
+    let mut rig = Rig::with_config(LinkMode::Api(ApiMode::Escaped), config);
     rig.session.set_setpoint(sine(3.0, 0.0)).unwrap();
     rig.run_until(1.0, |_| {});
-    rig.control.disconnect();
-    rig.control.set_connectable(false);
+    rig.pull_port();
     let outcome = rig.run_until(10.0, |_| {}).unwrap();
     match &outcome.reason {
         StopReason::PortLost { after_s, error } => {
@@ -441,8 +294,7 @@ fn a_port_that_stays_gone_ends_the_run() {
     // Ctrl-C while reconnecting ends at once.
     let mut rig = Rig::clean(LinkMode::Api(ApiMode::Escaped));
     rig.run_until(1.0, |_| {});
-    rig.control.disconnect();
-    rig.control.set_connectable(false);
+    rig.pull_port();
     rig.run_until(1.5, |_| {});
     let t = rig.t;
     rig.session.request_stop(t, StopReason::Interrupted);
@@ -514,12 +366,7 @@ fn the_pose_timeout_applies_while_the_port_is_reconnecting() {
         reconnect_timeout_s: 30.0,
         ..SupervisorConfig::default()
     };
-    let mut rig = Rig::new(
-        LinkMode::Api(ApiMode::Escaped),
-        FaultConfig::NONE,
-        FaultConfig::NONE,
-        config,
-    );
+    let mut rig = Rig::with_config(LinkMode::Api(ApiMode::Escaped), config);
     rig.session.set_setpoint(sine(3.0, 0.0)).unwrap();
     let mut last_pose = 0.0;
     // Poses until t = 2 s; the port is pulled at 1.5 s and stays gone.
@@ -530,22 +377,11 @@ fn the_pose_timeout_applies_while_the_port_is_reconnecting() {
                 last_pose = r.t;
             }
             if (r.t - 1.5).abs() < DT / 2.0 {
-                r.control.disconnect();
-                r.control.set_connectable(false);
+                r.pull_port();
             }
         })
         .expect("the run ends long before the 30 s reconnect timeout");
-    match outcome.reason {
-        StopReason::PoseTimeout { silent_s } => {
-            assert!((1.0..1.05).contains(&silent_s), "{silent_s}")
-        }
-        other => panic!("{other:?}"),
-    }
-    assert!(
-        (outcome.t_s - last_pose - 1.0).abs() < 0.05,
-        "{}",
-        outcome.t_s
-    );
+    assert_pose_timeout(&outcome, last_pose);
     // Nothing can be sent on a lost port: the vehicle's watchdog stopped it.
     assert!(!outcome.stop_confirmed);
 }
@@ -557,12 +393,7 @@ fn bytes_waiting_on_open_and_telemetry_of_an_earlier_run_are_ignored() {
         fake_pair("fake-xbee", FaultConfig::NONE, FaultConfig::NONE, 7);
     let mut bridge = RadioBridge::new(link, RadioIdentity::default());
     // An earlier run ended at command #157; the vehicle kept reporting it while idle.
-    let stale = Message::Telemetry(ipmc_link::Telemetry {
-        seq: 157,
-        supply_mv: 6000,
-        applied: ipmc_link::Waveform::OFF,
-        state: VehicleState::Stopped,
-    });
+    let stale = idle_telemetry(157);
     let queued = bridge.to_pc(&stale.to_bytes());
     for _ in 0..20 {
         vehicle_end.write_all(&queued).unwrap();
@@ -586,12 +417,7 @@ fn bytes_waiting_on_open_and_telemetry_of_an_earlier_run_are_ignored() {
     assert_eq!(session.stats().supervisor.telemetry, 0);
     assert!(session.supervisor().last_telemetry().is_none());
     // The vehicle's own "no command yet" (0) and this run's numbers are kept.
-    let fresh = Message::Telemetry(ipmc_link::Telemetry {
-        seq: 0,
-        supply_mv: 6000,
-        applied: ipmc_link::Waveform::OFF,
-        state: VehicleState::Stopped,
-    });
+    let fresh = idle_telemetry(0);
     vehicle_end
         .write_all(&bridge.to_pc(&fresh.to_bytes()))
         .unwrap();

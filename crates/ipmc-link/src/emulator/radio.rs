@@ -10,7 +10,7 @@ use crate::codec::{LinkConfig, LinkMode, RadioFamily};
 use crate::transparent::{encode_transparent_into, TransparentDecoder, TransparentStats};
 use crate::xbee::{
     encode_frame_into, ApiMode, AtResponse, Decoder, DecoderStats, Frame, ReceivePacket,
-    Rx16Packet, Rx64Packet, TransmitStatus, TxStatus,
+    Rx16Packet, Rx64Packet, TransmitStatus, Tx16Request, Tx64Request, TxStatus,
 };
 
 /// Identity of the emulated vehicle radio.
@@ -136,25 +136,17 @@ impl RadioBridge {
                             }
                             out.to_vehicle.push(f.data);
                         }
-                        Frame::Tx64(f) => {
-                            if f.frame_id != 0 {
+                        // The 802.15.4 radios answer both address widths alike.
+                        Frame::Tx64(Tx64Request { frame_id, data, .. })
+                        | Frame::Tx16(Tx16Request { frame_id, data, .. }) => {
+                            if frame_id != 0 {
                                 let status = Frame::TxStatus(TxStatus {
-                                    frame_id: f.frame_id,
+                                    frame_id,
                                     status: 0,
                                 });
                                 self.push_frame(&status, &mut out.to_pc);
                             }
-                            out.to_vehicle.push(f.data);
-                        }
-                        Frame::Tx16(f) => {
-                            if f.frame_id != 0 {
-                                let status = Frame::TxStatus(TxStatus {
-                                    frame_id: f.frame_id,
-                                    status: 0,
-                                });
-                                self.push_frame(&status, &mut out.to_pc);
-                            }
-                            out.to_vehicle.push(f.data);
+                            out.to_vehicle.push(data);
                         }
                         Frame::AtCommand(f) => {
                             let r = self.at_response(f.frame_id, f.command, &f.parameter);
