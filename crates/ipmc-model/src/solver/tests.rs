@@ -251,13 +251,7 @@ fn fin_like_problem_is_accurate_and_the_top_mode_does_not_limit_the_step() {
 /// `method` on Kepler, against a tight Dormand-Prince solution started from the step's own
 /// initial value: returns the largest local interpolation error for fixed steps `h`.
 fn local_dense_error(method: Method, h: f64) -> f64 {
-    let tight = SolverOptions {
-        method: Method::Dopri5,
-        rtol: 1e-13,
-        atol: 1e-16,
-        max_step_s: f64::INFINITY,
-        ..SolverOptions::tight()
-    };
+    let tight = SolverOptions::dopri5_reference(1e-13, 1e-16);
     let local = |y0: &[f64], t0: f64, t1: f64| {
         let mut p = Kepler { eccentricity: 0.3 };
         let mut i = Integrator::new(&tight, t0, y0).unwrap();

@@ -221,15 +221,6 @@ pub fn measure(
     Ok(rows)
 }
 
-fn method_name(m: Method) -> &'static str {
-    match m {
-        Method::Rosenbrock => "rodas5p",
-        Method::Ros34pw2 => "ros34pw2",
-        Method::Rodas4 => "rodas4",
-        Method::Dopri5 => "dopri5",
-    }
-}
-
 /// The table, one line per row.
 pub fn table(rows: &[Row], duration_s: f64) -> Vec<String> {
     let mut lines = vec![format!(
@@ -258,7 +249,7 @@ pub fn table(rows: &[Row], duration_s: f64) -> Vec<String> {
         lines.push(format!(
             "{:>2} {:<9} {:<36} {:>8.1e} {:>7} {:>7} {:>8} {:>6} {:>8.1} {:>6.0} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e}",
             r.elements,
-            method_name(r.setting.solver.method),
+            r.setting.solver.method.scheme_name(),
             r.setting.label,
             r.setting.solver.rtol,
             s.steps,
@@ -333,7 +324,7 @@ fn series_name(r: &Row) -> String {
     } else {
         format!(
             "{} max step {} s",
-            method_name(r.setting.solver.method),
+            r.setting.solver.method.scheme_name(),
             r.setting.solver.max_step_s
         )
     }

@@ -42,6 +42,19 @@ pub enum Method {
     Dopri5,
 }
 
+impl Method {
+    /// The scheme's published name, for reports and benchmark tables (`rodas5p`,
+    /// `ros34pw2`, `rodas4`, `dopri5`); the scenario key is the serde name.
+    pub fn scheme_name(self) -> &'static str {
+        match self {
+            Method::Rosenbrock => "rodas5p",
+            Method::Ros34pw2 => "ros34pw2",
+            Method::Rodas4 => "rodas4",
+            Method::Dopri5 => "dopri5",
+        }
+    }
+}
+
 /// Tolerances, step bounds and budgets of the error-controlled integrators.
 ///
 /// Built from an accuracy target ([`SolverOptions::from_accuracy`]; the default is
@@ -295,13 +308,7 @@ impl<'de> Deserialize<'de> for SolverOptions {
         let f = SolverOptionsFile::deserialize(d)?;
         let tolerance_driven = f.accuracy.is_none() && f.rtol.is_some();
         let mut o = if tolerance_driven {
-            Self {
-                accuracy: None,
-                rtol: default_rtol(),
-                atol: default_atol(),
-                max_step_s: default_max_step_s(),
-                ..Self::default()
-            }
+            Self::tight()
         } else {
             Self::from_accuracy(f.accuracy.unwrap_or_default())
         };
@@ -356,6 +363,18 @@ impl SolverOptions {
             atol: default_atol(),
             max_step_s: default_max_step_s(),
             ..Self::default()
+        }
+    }
+
+    /// An explicit Dormand-Prince run at `rtol` and `atol` with no step limit: a reference
+    /// solution that shares no code path with the Rosenbrock schemes it checks.
+    pub fn dopri5_reference(rtol: f64, atol: f64) -> Self {
+        Self {
+            method: Method::Dopri5,
+            rtol,
+            atol,
+            max_step_s: f64::INFINITY,
+            ..Self::tight()
         }
     }
 
@@ -443,228 +462,4 @@ impl SolverOptions {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use serde::de::value::{Error as ValueError, StrDeserializer};
-    use serde::de::IntoDeserializer;
-
-    #[test]
-    fn defaults_are_the_default_accuracy_target() {
-        let o = SolverOptions::default();
-        o.validate().unwrap();
-        let t = Accuracy::default().tolerances();
-        assert_eq!(o.accuracy, Some(Accuracy::default()));
-        assert_eq!(Accuracy::default().position_m, 1e-4);
-        assert_eq!(Accuracy::default().heading_rad, 1e-4);
-        assert_eq!(
-            (o.rtol, o.atol, o.max_step_s),
-            (t.rtol, t.atol, t.max_step_s)
-        );
-        assert_eq!(o.method, Method::Rosenbrock);
-        assert_eq!(o.initial_step_s, None);
-        assert_eq!(o.min_step_s, 1e-12);
-        assert_eq!(o.max_steps, 50_000_000);
-        assert_eq!(o.jacobian_max_age, 20);
-    }
-
-    #[test]
-    fn a_tighter_target_picks_tighter_tolerances() {
-        let loose = Accuracy::default().tolerances();
-        let tight = Accuracy {
-            position_m: 1e-6,
-            heading_rad: 1e-4,
-        }
-        .tolerances();
-        assert!(tight.rtol < loose.rtol / 10.0, "{tight:?} {loose:?}");
-        // The default target picks an rtol whose calibrated worst error is within half
-        // the target (3e-4 -> 3.8e-5 m, 3.1e-5 rad; 4e-4 -> 1.8e-4 m is too loose).
-        assert!((2.9e-4..3.5e-4).contains(&loose.rtol), "{loose:?}");
-        // Monotone: a tighter target never picks a looser rtol.
-        let mut last = f64::INFINITY;
-        for k in 0..60 {
-            let p = 1e-1 * 10f64.powf(-k as f64 / 10.0);
-            let r = Accuracy {
-                position_m: p,
-                heading_rad: 1.0,
-            }
-            .tolerances()
-            .rtol;
-            assert!(r <= last, "{p}: {r} after {last}");
-            last = r;
-        }
-        assert!(tight.atol < loose.atol, "{tight:?} {loose:?}");
-        // The tighter of the two targets decides.
-        let by_heading = Accuracy {
-            position_m: 1.0,
-            heading_rad: 1e-6,
-        }
-        .tolerances();
-        assert!(by_heading.rtol < loose.rtol / 10.0, "{by_heading:?}");
-        let both = Accuracy {
-            position_m: 1e-6,
-            heading_rad: 1e-6,
-        }
-        .tolerances();
-        assert_eq!(both.rtol, tight.rtol.min(by_heading.rtol));
-        let bad = SolverOptions {
-            accuracy: Some(Accuracy {
-                position_m: 0.0,
-                heading_rad: 1e-4,
-            }),
-            ..SolverOptions::default()
-        };
-        match bad.validate() {
-            Err(ModelError::InvalidParameter { field, .. }) => {
-                assert_eq!(field, "solver.accuracy.position_m")
-            }
-            other => panic!("expected an invalid-parameter error, got {other:?}"),
-        }
-    }
-
-    #[test]
-    fn tight_options_are_the_tolerance_driven_defaults() {
-        let o = SolverOptions::tight();
-        o.validate().unwrap();
-        assert_eq!(o.accuracy, None);
-        assert_eq!(o.rtol, 1e-6);
-        assert_eq!(o.atol, 1e-9);
-        assert_eq!(o.initial_step_s, None);
-        assert_eq!(o.max_step_s, 0.01);
-        assert_eq!(o.min_step_s, 1e-12);
-        assert_eq!(o.max_steps, 50_000_000);
-        assert_eq!(o.jacobian_max_age, 20);
-    }
-
-    #[test]
-    fn each_bad_field_is_named() {
-        let cases: Vec<(SolverOptions, &str)> = vec![
-            (
-                SolverOptions {
-                    rtol: 0.0,
-                    ..Default::default()
-                },
-                "solver.rtol",
-            ),
-            (
-                SolverOptions {
-                    rtol: f64::NAN,
-                    ..Default::default()
-                },
-                "solver.rtol",
-            ),
-            (
-                SolverOptions {
-                    atol: 0.0,
-                    ..Default::default()
-                },
-                "solver.atol",
-            ),
-            (
-                SolverOptions {
-                    max_step_s: -1.0,
-                    ..Default::default()
-                },
-                "solver.max_step_s",
-            ),
-            (
-                SolverOptions {
-                    min_step_s: 0.1,
-                    ..Default::default()
-                },
-                "solver.min_step_s",
-            ),
-            (
-                SolverOptions {
-                    initial_step_s: Some(1.0),
-                    ..Default::default()
-                },
-                "solver.initial_step_s",
-            ),
-            (
-                SolverOptions {
-                    max_steps: 0,
-                    ..Default::default()
-                },
-                "solver.max_steps",
-            ),
-            (
-                SolverOptions {
-                    jacobian_max_age: 0,
-                    ..Default::default()
-                },
-                "solver.jacobian_max_age",
-            ),
-        ];
-        for (o, field) in cases {
-            match o.validate() {
-                Err(ModelError::InvalidParameter { field: f, .. }) => assert_eq!(f, field),
-                other => panic!("{field}: expected an invalid-parameter error, got {other:?}"),
-            }
-        }
-    }
-
-    #[test]
-    fn method_names_are_snake_case() {
-        let d: StrDeserializer<ValueError> = "dopri5".into_deserializer();
-        assert_eq!(Method::deserialize(d).unwrap(), Method::Dopri5);
-        let d: StrDeserializer<ValueError> = "rosenbrock".into_deserializer();
-        assert_eq!(Method::deserialize(d).unwrap(), Method::Rosenbrock);
-        let d: StrDeserializer<ValueError> = "ros34pw2".into_deserializer();
-        assert_eq!(Method::deserialize(d).unwrap(), Method::Ros34pw2);
-        let d: StrDeserializer<ValueError> = "rk45".into_deserializer();
-        assert!(Method::deserialize(d).is_err());
-    }
-
-    fn parse(json: &str) -> Result<SolverOptions, serde_json::Error> {
-        serde_json::from_str(json)
-    }
-
-    #[test]
-    fn missing_fields_take_defaults_and_unknown_fields_are_rejected() {
-        // rtol without accuracy: the tolerance-driven settings, as before the target.
-        let o = parse(r#"{"rtol": 1e-8, "max_step_s": 0.5}"#).unwrap();
-        assert_eq!(o.accuracy, None);
-        assert_eq!((o.rtol, o.atol, o.max_step_s), (1e-8, 1e-9, 0.5));
-        assert_eq!(o.jacobian_max_age, 20);
-        assert_eq!(parse(r#"{"rtol": 1e-8}"#).unwrap().max_step_s, 0.01);
-
-        // Nothing given: the default target.
-        assert_eq!(parse("{}").unwrap(), SolverOptions::default());
-
-        // A target picks all three; an explicit field overrides its pick.
-        let a = Accuracy {
-            position_m: 1e-6,
-            heading_rad: 1e-5,
-        };
-        let o = parse(r#"{"accuracy": {"position_m": 1e-6, "heading_rad": 1e-5}}"#).unwrap();
-        assert_eq!(o, SolverOptions::from_accuracy(a));
-        let o = parse(r#"{"accuracy": {"position_m": 1e-6}, "rtol": 1e-3}"#).unwrap();
-        let picked = Accuracy {
-            position_m: 1e-6,
-            heading_rad: 1e-4,
-        }
-        .tolerances();
-        assert_eq!(o.rtol, 1e-3);
-        assert_eq!((o.atol, o.max_step_s), (picked.atol, picked.max_step_s));
-        let o = parse(r#"{"atol": 1e-12, "method": "ros34pw2"}"#).unwrap();
-        assert_eq!(o.atol, 1e-12);
-        assert_eq!(o.method, Method::Ros34pw2);
-        assert_eq!(o.rtol, SolverOptions::default().rtol);
-        assert_eq!(o.accuracy, Some(Accuracy::default()));
-
-        // What serialization writes reads back the same.
-        for o in [SolverOptions::default(), SolverOptions::tight()] {
-            let text = serde_json::to_string(&o).unwrap();
-            assert_eq!(parse(&text).unwrap(), o, "{text}");
-        }
-
-        let err = parse(r#"{"rtol": 1e-8, "tolerance": 0.5}"#)
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("tolerance"), "{err}");
-        let err = parse(r#"{"accuracy": {"position_mm": 0.1}}"#)
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("position_mm"), "{err}");
-    }
-}
+mod tests;
