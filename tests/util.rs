@@ -1,7 +1,7 @@
 //! Helpers shared by the end-to-end tests: run the binary, assert with readable diffs.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, ExitStatus, Output};
 
 /// The `ipmc` binary under test.
 pub fn ipmc() -> Command {
@@ -19,6 +19,13 @@ pub fn temp_dir(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("create temp dir");
     dir
+}
+
+/// Sends `signal` (`TERM`, `INT`) to `child` as a terminal's `kill` would.
+pub fn send_signal(child: &Child, signal: &str) -> std::io::Result<ExitStatus> {
+    Command::new("kill")
+        .args([format!("-{signal}"), child.id().to_string()])
+        .status()
 }
 
 /// Runs `cmd` and returns its output, printing both streams when `expect_success` is not met.

@@ -6,11 +6,11 @@ use std::collections::HashMap;
 use std::io::{BufRead, BufReader};
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Output, Stdio};
+use std::process::{Child, Command, Output, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use crate::util::ipmc;
+use crate::util::{ipmc, send_signal};
 
 /// Speed gain of eq 6.2 (the surrogate's plant), m/s per V.
 pub const SPEED_GAIN_MPS_PER_V: f64 = 0.0023827;
@@ -166,13 +166,6 @@ pub fn spawn_driving(cmd: &mut Command, dir: &Path) -> Child {
     let child = cmd.spawn().expect("spawn drive");
     wait_until_driving(dir);
     child
-}
-
-/// Sends `signal` (`TERM`, `INT`) to `child` as a terminal's `kill` would.
-pub fn send_signal(child: &Child, signal: &str) -> std::io::Result<ExitStatus> {
-    Command::new("kill")
-        .args([format!("-{signal}"), child.id().to_string()])
-        .status()
 }
 
 /// The rows of the drive's CSV log (comments skipped), as maps from column to cell.

@@ -7,7 +7,7 @@ use std::process::Stdio;
 use std::time::Duration;
 
 use super::harness::*;
-use crate::util::{assert_contains, temp_dir};
+use crate::util::{assert_contains, send_signal, temp_dir};
 
 #[test]
 fn ctrl_c_stops_the_vehicle_and_finalizes_the_logs() {
