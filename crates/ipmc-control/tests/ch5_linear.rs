@@ -5,10 +5,10 @@
 //! closed loop `12.3 s^2 + 7.8955 s + 3.39` (natural frequency 0.53 rad/s, damping 0.61):
 //! tolerances here are a 10-90 % rise time under 6 s and a steady error under 1 %.
 
-use ipmc_control::closed_loop::{run_linear, LinearRunOptions};
-use ipmc_control::metrics::compute;
+mod common;
+
+use common::{assert_below, run_steps};
 use ipmc_control::plant::NamedPlant;
-use ipmc_control::reference::ReferenceSchedule;
 use ipmc_control::speed_yaw::{PiConfig, ProportionalConfig, SpeedYawController};
 
 #[test]
@@ -20,19 +20,7 @@ fn proportional_reaches_commanded_speed_within_6_s_with_small_error() {
         "controller",
     )
     .unwrap();
-    let r = ReferenceSchedule::speed_and_heading_step(5e-3, 0.0, 10f64.to_radians(), 30.0);
-    let rec = run_linear(
-        &plant,
-        &mut c,
-        &r,
-        LinearRunOptions {
-            dt_s: 0.02,
-            duration_s: 60.0,
-        },
-    )
-    .unwrap();
-    let m = compute(&rec);
-    println!("{}", m.table());
+    let (rec, m) = run_steps(&plant, &mut c, 30.0, 0.02, 60.0);
     let st = &m.speed.steps[0];
     assert!(
         st.rise_time_s.unwrap() < 6.0,
@@ -66,32 +54,20 @@ fn proportional_reaches_commanded_speed_within_6_s_with_small_error() {
 fn pi_variant_removes_the_steady_error() {
     let plant = NamedPlant::SeedEq8_2.plant();
     let mut c = SpeedYawController::new((&PiConfig::default()).into(), "pi", "controller").unwrap();
-    let r = ReferenceSchedule::speed_and_heading_step(5e-3, 0.0, 10f64.to_radians(), 30.0);
-    let rec = run_linear(
-        &plant,
-        &mut c,
-        &r,
-        LinearRunOptions {
-            dt_s: 0.02,
-            duration_s: 80.0,
-        },
-    )
-    .unwrap();
-    let m = compute(&rec);
-    println!("{}", m.table());
-    assert!(
-        m.speed.steps[0].steady_error_percent < 0.1,
-        "{}",
-        m.speed.steps[0].steady_error_percent
+    let (_rec, m) = run_steps(&plant, &mut c, 30.0, 0.02, 80.0);
+    assert_below(
+        "speed steady error %",
+        m.speed.steps[0].steady_error_percent,
+        0.1,
     );
-    assert!(
-        m.speed.steps[0].overshoot_percent < 15.0,
-        "{}",
-        m.speed.steps[0].overshoot_percent
+    assert_below(
+        "speed overshoot %",
+        m.speed.steps[0].overshoot_percent,
+        15.0,
     );
-    assert!(
-        m.heading.steps[0].steady_error_percent < 0.1,
-        "{}",
-        m.heading.steps[0].steady_error_percent
+    assert_below(
+        "heading steady error %",
+        m.heading.steps[0].steady_error_percent,
+        0.1,
     );
 }

@@ -6,40 +6,23 @@
 //! bias 0.5 V) the responses slow down and the decoupling is only approximate, as the seed
 //! reports for fig 6.10-6.11.
 
-use ipmc_control::closed_loop::{run_linear, LinearRunOptions};
+mod common;
+
+use common::{assert_below, run_steps};
+use ipmc_control::closed_loop::ClosedLoopRecord;
 use ipmc_control::controller::LimitsConfig;
 use ipmc_control::decoupling::{DecouplingConfig, DecouplingController};
-use ipmc_control::metrics::compute;
+use ipmc_control::metrics::RunMetrics;
 use ipmc_control::plant::NamedPlant;
-use ipmc_control::reference::ReferenceSchedule;
 
-fn run(
-    limits: LimitsConfig,
-    dt_s: f64,
-) -> (
-    ipmc_control::closed_loop::ClosedLoopRecord,
-    ipmc_control::metrics::RunMetrics,
-) {
+fn run(limits: LimitsConfig, dt_s: f64) -> (ClosedLoopRecord, RunMetrics) {
     let plant = NamedPlant::SeedEq8_2.plant();
     let cfg = DecouplingConfig {
         limits,
         ..DecouplingConfig::for_plant("seed-eq-8.2")
     };
     let mut c = DecouplingController::new(&cfg, &plant, "controller").unwrap();
-    let r = ReferenceSchedule::speed_and_heading_step(5e-3, 0.0, 10f64.to_radians(), 20.0);
-    let rec = run_linear(
-        &plant,
-        &mut c,
-        &r,
-        LinearRunOptions {
-            dt_s,
-            duration_s: 40.0,
-        },
-    )
-    .unwrap();
-    let m = compute(&rec);
-    println!("{}", m.table());
-    (rec, m)
+    run_steps(&plant, &mut c, 20.0, dt_s, 40.0)
 }
 
 /// Step response of `2/(s + sqrt 2)^2`: `1 - (1 + sqrt2 t) e^{-sqrt2 t}`.
@@ -87,24 +70,24 @@ fn unconstrained_decoupler_reproduces_q_and_decouples() {
 fn limited_decoupler_tracks_with_bounded_coupling() {
     let (_rec, m) = run(LimitsConfig::decoupling_default(), 0.02);
     // Both channels still settle to the command (integral action, anti-windup).
-    assert!(
-        m.speed.steps[0].steady_error_percent < 0.5,
-        "{}",
-        m.speed.steps[0].steady_error_percent
+    assert_below(
+        "speed steady error %",
+        m.speed.steps[0].steady_error_percent,
+        0.5,
     );
-    assert!(
-        m.heading.steps[0].steady_error_percent < 0.5,
-        "{}",
-        m.heading.steps[0].steady_error_percent
+    assert_below(
+        "heading steady error %",
+        m.heading.steps[0].steady_error_percent,
+        0.5,
     );
     assert!(m.speed.saturation_time_s > 0.5 && m.heading.saturation_time_s > 0.5);
     // The heading step now saturates the bias, so the coupling is visible but stays below
     // 10 % of the speed command (the P law of ch 5 moves the speed by 24 %).
     let dev = m.speed_deviation_after_heading_steps_mps[0].1;
     assert!(dev < 0.1 * 5e-3, "coupling {dev} m/s");
-    assert!(
-        m.speed.steps[0].overshoot_percent < 15.0,
-        "{}",
-        m.speed.steps[0].overshoot_percent
+    assert_below(
+        "speed overshoot %",
+        m.speed.steps[0].overshoot_percent,
+        15.0,
     );
 }

@@ -12,31 +12,19 @@
 //! oscillate near `sqrt(gamma |B_o| |xi|^2)`, about 180 rad/s for the speed row, so a 5 ms
 //! sample already destabilizes it (docs/control.md).
 
+mod common;
+
+use common::{assert_below, run_steps, V_REF};
 use ipmc_control::closed_loop::{run_linear, ClosedLoopRecord, LinearRunOptions};
 use ipmc_control::controller::LimitsConfig;
-use ipmc_control::metrics::{compute, RunMetrics};
+use ipmc_control::metrics::RunMetrics;
 use ipmc_control::mrac::{MracConfig, MracController};
 use ipmc_control::plant::{LinearPlant, NamedPlant};
 use ipmc_control::reference::ReferenceSchedule;
 
-const V_REF: f64 = 5e-3;
-
 fn run(plant: &LinearPlant, cfg: &MracConfig, duration_s: f64) -> (ClosedLoopRecord, RunMetrics) {
     let mut c = MracController::new(cfg, plant, "controller").unwrap();
-    let r = ReferenceSchedule::speed_and_heading_step(V_REF, 0.0, 10f64.to_radians(), 20.0);
-    let rec = run_linear(
-        plant,
-        &mut c,
-        &r,
-        LinearRunOptions {
-            dt_s: 1e-3,
-            duration_s,
-        },
-    )
-    .unwrap();
-    let m = compute(&rec);
-    println!("{}", m.table());
-    (rec, m)
+    run_steps(plant, &mut c, 20.0, 1e-3, duration_s)
 }
 
 fn max_model_errors(rec: &ClosedLoopRecord, t0: f64, t1: f64) -> (f64, f64) {
@@ -72,11 +60,7 @@ fn mrac_reproduces_fig_8_1() {
         );
     }
     // No overshoot (fig 8.1) and zero steady error to the command.
-    assert!(
-        m.speed.steps[0].overshoot_percent < 2.0,
-        "{}",
-        m.speed.steps[0].overshoot_percent
-    );
+    assert_below("speed overshoot %", m.speed.steps[0].overshoot_percent, 2.0);
     assert!(m.speed.steps[0].steady_error_percent < 0.05);
     assert!(m.heading.steps[0].steady_error_percent < 0.05);
     // The heading step does not disturb the speed.
