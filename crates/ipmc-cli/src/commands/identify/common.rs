@@ -3,11 +3,14 @@
 //! YAML fragment in the scenario's shape.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use anyhow::Context;
 use ipmc_model::identify::{Estimate, IdentifyError, ModelSnippet, ScenarioSnippet, MIN_SAMPLES};
+use ipmc_model::{ElectricalParams, HydroParams};
 
+use crate::svg::Figure;
 use crate::table::{read_table, Table};
 use crate::yaml::load_yaml;
 
@@ -93,6 +96,18 @@ pub fn round_sig(x: f64, digits: i32) -> f64 {
     (x * f).round() / f
 }
 
+/// Electrical constants to six significant digits, for a fragment.
+pub fn rounded_electrical(p: &ElectricalParams) -> ElectricalParams {
+    ElectricalParams {
+        r2_ohm: round_sig(p.r2_ohm, 6),
+        capacitance_f: round_sig(p.capacitance_f, 6),
+        tau_q_s: round_sig(p.tau_q_s, 6),
+        k_u_nm_per_c: round_sig(p.k_u_nm_per_c, 6),
+        tau_u_s: round_sig(p.tau_u_s, 6),
+        tau_u2_s: round_sig(p.tau_u2_s, 6),
+    }
+}
+
 /// The estimates as an aligned table: name, value, standard error, relative error, source.
 pub fn estimate_table(estimates: &[Estimate]) -> String {
     let mut s = String::new();
@@ -131,7 +146,7 @@ pub fn estimate_table(estimates: &[Estimate]) -> String {
 }
 
 /// The fragment as YAML with `comments` as `#` lines on top.
-pub fn snippet_yaml(snippet: &ScenarioSnippet, comments: &[String]) -> anyhow::Result<String> {
+fn snippet_yaml(snippet: &ScenarioSnippet, comments: &[String]) -> anyhow::Result<String> {
     let body = serde_yaml::to_string(snippet).context("cannot serialize the parameters")?;
     let mut out = String::new();
     for c in comments {
@@ -142,7 +157,7 @@ pub fn snippet_yaml(snippet: &ScenarioSnippet, comments: &[String]) -> anyhow::R
 }
 
 /// Prints the fragment and writes it to `out` when given.
-pub fn emit_snippet(yaml: &str, out: Option<&Path>) -> anyhow::Result<()> {
+fn emit_snippet(yaml: &str, out: Option<&Path>) -> anyhow::Result<()> {
     println!(
         "\nScenario fragment (paste into a scenario, or pass back with --electrical/--base):\n"
     );
@@ -158,6 +173,51 @@ pub fn emit_snippet(yaml: &str, out: Option<&Path>) -> anyhow::Result<()> {
 pub fn load_model_block(path: &Path) -> anyhow::Result<ModelSnippet> {
     let s: ScenarioSnippet = load_yaml(path)?;
     Ok(s.model)
+}
+
+/// The end of every identify verb: prints the fragment with `comments` on top (and writes
+/// it to `out` when given), then draws `figure` to `svg` when asked.
+pub fn emit_fragment(
+    snippet: &ScenarioSnippet,
+    comments: &[String],
+    out: Option<&Path>,
+    svg: Option<&Path>,
+    figure: impl FnOnce() -> Figure,
+) -> anyhow::Result<ExitCode> {
+    let yaml = snippet_yaml(snippet, comments)?;
+    emit_snippet(&yaml, out)?;
+    if let Some(path) = svg {
+        figure().save(path)?;
+        println!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What a `--base` file stands for in the fragment's comments: its path, or `default`.
+pub fn base_name(base: Option<&Path>, default: &str) -> String {
+    base.map(|p| p.display().to_string())
+        .unwrap_or_else(|| default.into())
+}
+
+/// The `--base` and `--out` options of the verbs that write a `model.hydro` fragment
+/// (`identify drag`, `identify hydro`).
+#[derive(Debug, clap::Args)]
+pub struct HydroFragmentArgs {
+    /// Take the other hydro fields of the fragment from the model.hydro block of this
+    /// YAML file (a fragment or a scenario); default the seed's.
+    #[arg(long, value_name = "PATH")]
+    pub base: Option<PathBuf>,
+    /// Write the scenario fragment (model.hydro) to this file.
+    #[arg(long, value_name = "PATH")]
+    pub out: Option<PathBuf>,
+}
+
+/// The `model.hydro` block of `--base` (missing fields the seed's), or the seed's.
+pub fn base_hydro(base: Option<&Path>) -> anyhow::Result<HydroParams> {
+    Ok(match base {
+        Some(p) => load_model_block(p)?.hydro.unwrap_or_default(),
+        None => HydroParams::default(),
+    })
 }
 
 /// Prints warnings, one per line.

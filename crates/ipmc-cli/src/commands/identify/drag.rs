@@ -8,8 +8,8 @@ use ipmc_model::identify::{identify_drag, DragFit, DragOptions, Estimate, Scenar
 use ipmc_model::HydroParams;
 
 use super::common::{
-    emit_snippet, estimate_table, load_model_block, located, points, print_warnings, read_columns,
-    round_sig, snippet_yaml,
+    base_hydro, base_name, emit_fragment, estimate_table, located, points, print_warnings,
+    read_columns, round_sig, HydroFragmentArgs,
 };
 use crate::svg::{Figure, Plot, Series, Style};
 
@@ -36,13 +36,9 @@ pub struct Args {
     /// Water density, kg/m^3; default: the base file's, else 1000.
     #[arg(long, value_name = "KG_M3")]
     pub density_kg_m3: Option<f64>,
-    /// Take the other hydro fields of the fragment from the model.hydro block of this
-    /// YAML file (a fragment or a scenario); default the seed's.
-    #[arg(long, value_name = "PATH")]
-    pub base: Option<PathBuf>,
-    /// Write the scenario fragment (model.hydro) to this file.
-    #[arg(long, value_name = "PATH")]
-    pub out: Option<PathBuf>,
+    // --base and --out, shared with the other verb that writes model.hydro.
+    #[command(flatten)]
+    pub fragment: HydroFragmentArgs,
     /// Draw C_dh per speed with the fitted polynomial, and the forces.
     #[arg(long, value_name = "PATH")]
     pub svg: Option<PathBuf>,
@@ -50,10 +46,7 @@ pub struct Args {
 
 /// Runs `ipmc identify drag`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let base = match &args.base {
-        Some(p) => load_model_block(p)?.hydro.unwrap_or_default(),
-        None => HydroParams::default(),
-    };
+    let base = base_hydro(args.fragment.base.as_deref())?;
     let cols = read_columns(&args.data, &["speed_mps", "force_n"], false)?;
     let (v, f) = (&cols.values[0], &cols.values[1]);
     let options = DragOptions {
@@ -132,7 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .collect(),
         ..hydro
     };
-    let yaml = snippet_yaml(
+    emit_fragment(
         &ScenarioSnippet::hydro(hydro),
         &[
             format!(
@@ -146,19 +139,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ),
             format!(
                 "the other fields from {}.",
-                args.base
-                    .as_ref()
-                    .map(|p| p.display().to_string())
-                    .unwrap_or_else(|| "the seed's defaults".into())
+                base_name(args.fragment.base.as_deref(), "the seed's defaults")
             ),
         ],
-    )?;
-    emit_snippet(&yaml, args.out.as_deref())?;
-    if let Some(path) = &args.svg {
-        plot(&fit, v, f, &options).save(path)?;
-        println!("wrote {}", path.display());
-    }
-    Ok(ExitCode::SUCCESS)
+        args.fragment.out.as_deref(),
+        args.svg.as_deref(),
+        || plot(&fit, v, f, &options),
+    )
 }
 
 fn plot(fit: &DragFit, v: &[f64], f: &[f64], options: &DragOptions) -> Figure {

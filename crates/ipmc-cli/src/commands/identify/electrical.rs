@@ -11,8 +11,8 @@ use ipmc_model::identify::{
 use ipmc_model::ElectricalParams;
 
 use super::common::{
-    emit_snippet, estimate_table, load_model_block, located, points, print_warnings, read_columns,
-    round_sig, snippet_yaml,
+    base_name, emit_fragment, estimate_table, load_model_block, located, points, print_warnings,
+    read_columns, rounded_electrical,
 };
 use crate::svg::{Figure, Plot, Series};
 
@@ -72,26 +72,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         t[t.len() - 1]
     );
     print_report(&fit);
-    let params = rounded(&fit.params(&base));
-    let base_name = args
-        .base
-        .as_ref()
-        .map(|p| p.display().to_string())
-        .unwrap_or_else(|| "Table 4.3 defaults".into());
-    let yaml = snippet_yaml(
+    let params = rounded_electrical(&fit.params(&base));
+    let base_name = base_name(args.base.as_deref(), "Table 4.3 defaults");
+    emit_fragment(
         &ScenarioSnippet::electrical(params),
         &[
             format!("ipmc identify electrical {}", args.data.display()),
             format!("r2_ohm, capacitance_f, tau_q_s identified (fit {:.2} %);", fit.fit_percent),
             format!("k_u_nm_per_c, tau_u_s, tau_u2_s from {base_name}: run `ipmc identify moment` for them."),
         ],
-    )?;
-    emit_snippet(&yaml, args.out.as_deref())?;
-    if let Some(path) = &args.svg {
-        plot(&fit, t, v, i).save(path)?;
-        println!("wrote {}", path.display());
-    }
-    Ok(ExitCode::SUCCESS)
+        args.out.as_deref(),
+        args.svg.as_deref(),
+        || plot(&fit, t, v, i),
+    )
 }
 
 /// Prints the constants, the fit quality and the warnings.
@@ -106,18 +99,6 @@ pub fn print_report(fit: &ElectricalFit) {
         fit.fit_percent, fit.rms_residual_a
     );
     print_warnings(&fit.warnings);
-}
-
-/// The identified constants to six significant digits for the fragment.
-fn rounded(p: &ElectricalParams) -> ElectricalParams {
-    ElectricalParams {
-        r2_ohm: round_sig(p.r2_ohm, 6),
-        capacitance_f: round_sig(p.capacitance_f, 6),
-        tau_q_s: round_sig(p.tau_q_s, 6),
-        k_u_nm_per_c: round_sig(p.k_u_nm_per_c, 6),
-        tau_u_s: round_sig(p.tau_u_s, 6),
-        tau_u2_s: round_sig(p.tau_u2_s, 6),
-    }
 }
 
 /// Voltage, current (measured and fitted) and residual against time.

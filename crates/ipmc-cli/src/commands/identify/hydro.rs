@@ -9,8 +9,8 @@ use ipmc_model::identify::{identify_hydro, Estimate, HydroFit, HydroOptions, Sce
 use ipmc_model::HydroParams;
 
 use super::common::{
-    emit_snippet, estimate_table, load_model_block, located, print_warnings, read_columns,
-    round_sig, snippet_yaml,
+    base_hydro, base_name, emit_fragment, estimate_table, located, print_warnings, read_columns,
+    round_sig, HydroFragmentArgs,
 };
 use crate::svg::{Figure, Plot, Series, Style};
 
@@ -39,13 +39,9 @@ pub struct Args {
     /// Choose each degree by BIC (up to 6) instead.
     #[arg(long)]
     pub auto_degree: bool,
-    /// Take the other hydro fields of the fragment from the model.hydro block of this
-    /// YAML file (a fragment or a scenario); default the seed's.
-    #[arg(long, value_name = "PATH")]
-    pub base: Option<PathBuf>,
-    /// Write the scenario fragment (model.hydro) to this file.
-    #[arg(long, value_name = "PATH")]
-    pub out: Option<PathBuf>,
+    // --base and --out, shared with the other verb that writes model.hydro.
+    #[command(flatten)]
+    pub fragment: HydroFragmentArgs,
     /// Draw the table with the fits, and C_t, C_n.
     #[arg(long, value_name = "PATH")]
     pub svg: Option<PathBuf>,
@@ -53,10 +49,7 @@ pub struct Args {
 
 /// Runs `ipmc identify hydro`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let base = match &args.base {
-        Some(p) => load_model_block(p)?.hydro.unwrap_or_default(),
-        None => HydroParams::default(),
-    };
+    let base = base_hydro(args.fragment.base.as_deref())?;
     let cols = read_columns(&args.table, &["angle_rad", "cd", "cl"], false)?;
     let (a, cd, cl) = (&cols.values[0], &cols.values[1], &cols.values[2]);
     let options = HydroOptions {
@@ -106,7 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         cl_poly: h.cl_poly.iter().map(|c| round_sig(*c, 6)).collect(),
         ..h
     };
-    let yaml = snippet_yaml(
+    emit_fragment(
         &ScenarioSnippet::hydro(hydro),
         &[
             format!("ipmc identify hydro {}", args.table.display()),
@@ -116,19 +109,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ),
             format!(
                 "the other fields from {}.",
-                args.base
-                    .as_ref()
-                    .map(|p| p.display().to_string())
-                    .unwrap_or_else(|| "the seed's defaults".into())
+                base_name(args.fragment.base.as_deref(), "the seed's defaults")
             ),
         ],
-    )?;
-    emit_snippet(&yaml, args.out.as_deref())?;
-    if let Some(path) = &args.svg {
-        plot(&fit, a, cd, cl).save(path)?;
-        println!("wrote {}", path.display());
-    }
-    Ok(ExitCode::SUCCESS)
+        args.fragment.out.as_deref(),
+        args.svg.as_deref(),
+        || plot(&fit, a, cd, cl),
+    )
 }
 
 fn plot(fit: &HydroFit, a: &[f64], cd: &[f64], cl: &[f64]) -> Figure {

@@ -12,8 +12,8 @@ use ipmc_model::identify::{
 use ipmc_model::ElectricalParams;
 
 use super::common::{
-    emit_snippet, estimate_table, load_model_block, located, points, print_warnings, read_columns,
-    round_sig, snippet_yaml,
+    emit_fragment, estimate_table, load_model_block, located, points, print_warnings, read_columns,
+    rounded_electrical,
 };
 use crate::svg::{Figure, Plot, Series};
 use crate::table::read_table;
@@ -166,16 +166,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         println!("  - {r}");
     }
     print_warnings(&fit.warnings);
-    let p = fit.params();
-    let params = ElectricalParams {
-        r2_ohm: round_sig(p.r2_ohm, 6),
-        capacitance_f: round_sig(p.capacitance_f, 6),
-        tau_q_s: round_sig(p.tau_q_s, 6),
-        k_u_nm_per_c: round_sig(p.k_u_nm_per_c, 6),
-        tau_u_s: round_sig(p.tau_u_s, 6),
-        tau_u2_s: round_sig(p.tau_u2_s, 6),
-    };
-    let yaml = snippet_yaml(
+    let params = rounded_electrical(&fit.params());
+    emit_fragment(
         &ScenarioSnippet::electrical(params),
         &[
             format!(
@@ -190,13 +182,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ),
             format!("r2_ohm, capacitance_f, tau_q_s from {source}."),
         ],
-    )?;
-    emit_snippet(&yaml, args.out.as_deref())?;
-    if let Some(path) = &args.svg {
-        plot(&fit, t, v, f).save(path)?;
-        println!("wrote {}", path.display());
-    }
-    Ok(ExitCode::SUCCESS)
+        args.out.as_deref(),
+        args.svg.as_deref(),
+        || plot(&fit, t, v, f),
+    )
 }
 
 /// Voltage, blocking force (measured and both fits) and the chosen model's residual.
