@@ -168,3 +168,40 @@ fn calibrate_refuses_an_effect_that_is_not_a_parameter_mismatch() {
     );
     let _ = truth_config(EffectKind::MomentGain, 1.0);
 }
+
+/// A law entry is a parameter mismatch too: a baseline whose head drag is half way
+/// between eq 4.20 and its 10 mm/s value (the mismatch world's law) is calibrated on the
+/// fraction's own linear scale, and the value comes back within its error.
+#[test]
+fn calibrate_fits_head_drag_law_on_its_linear_scale() {
+    assert!(super::parameter_mismatches().contains(&EffectKind::HeadDragLaw));
+    let exp = proof_experiment(DURATION_S);
+    let mut law = EffectKind::HeadDragLaw.default_config();
+    law.set("fraction", 0.5);
+    let data = record(vec![law], 23, -0.3);
+    let opts = DiagnoseOptions {
+        threads: 2,
+        ..proof_options(20.0, 2)
+    };
+    let calib = CalibrateOptions {
+        kinds: vec![EffectKind::HeadDragLaw],
+        ..CalibrateOptions::default()
+    };
+    let c = calibrate(&exp, &data, &opts, &calib, &NoProgress).expect("calibrate");
+    let p = &c.parameters[0];
+    assert_eq!(p.effect, "head_drag_law");
+    assert_eq!(p.status, ParameterStatus::Fitted, "{c:?}");
+    assert!(p.std_error < 0.1, "fraction +- {}", p.std_error);
+    assert!(
+        (p.value - 0.5).abs() < (3.0 * p.std_error).max(0.05),
+        "fraction {} +- {}; {c:?}",
+        p.value,
+        p.std_error
+    );
+    assert!(c.gap_after < 1.25, "gap after {}; {c:?}", c.gap_after);
+    let merged = merge_effects(&exp.effects, &c.effects);
+    assert_eq!(
+        merged.last().map(|e| e.kind()),
+        Some(EffectKind::HeadDragLaw)
+    );
+}
