@@ -36,3 +36,6 @@ pub use summary::{
     INVISIBLE_SHRINK_PCT,
 };
 pub use worlds::MismatchWorld;
+
+#[cfg(test)]
+mod pair_measure_tests;
