@@ -205,3 +205,44 @@ fn calibrate_fits_head_drag_law_on_its_linear_scale() {
         Some(EffectKind::HeadDragLaw)
     );
 }
+
+/// The seed's own curves (eq 6.1, 6.2, 6.5 and the eq 5.3 map, as the validation renders
+/// them) through the calibration with every parameter mismatch: which base parameters
+/// close which curve. A measurement for docs/model.md, not a pass/fail threshold:
+/// `cargo test -p ipmc-diagnose --release --lib -- --ignored seed_curves_through_calibration --nocapture`.
+#[test]
+#[ignore = "a measurement of a few minutes, run by hand for docs/model.md"]
+fn seed_curves_through_calibration() {
+    for sc in super::validate::seed_cases().expect("seed records") {
+        let opts = DiagnoseOptions::default();
+        let c = calibrate(
+            &sc.experiment,
+            &sc.data,
+            &opts,
+            &CalibrateOptions::default(),
+            &NoProgress,
+        )
+        .expect("calibrate");
+        let fitted: Vec<String> = c
+            .parameters
+            .iter()
+            .filter(|p| p.status == ParameterStatus::Fitted || p.status == ParameterStatus::AtBound)
+            .map(|p| format!("{} {:.3} +- {:.3}", p.effect, p.value, p.std_error))
+            .collect();
+        let aside: Vec<String> = c
+            .parameters
+            .iter()
+            .filter(|p| p.status != ParameterStatus::Fitted && p.status != ParameterStatus::AtBound)
+            .map(|p| format!("{} ({:?})", p.effect, p.status))
+            .collect();
+        eprintln!(
+            "| {} | {:.2} -> {:.2} | {} | {} |",
+            sc.label,
+            c.gap_before,
+            c.gap_after,
+            fitted.join("; "),
+            aside.join(", ")
+        );
+        assert!(c.gap_after <= c.gap_before * 1.01, "{}: {c:?}", sc.label);
+    }
+}
