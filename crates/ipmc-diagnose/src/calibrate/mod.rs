@@ -146,8 +146,9 @@ fn run(
         offset_window_s: aligned.window_s,
         simulations: std::sync::atomic::AtomicUsize::new(2),
     };
+    let mismatches = parameter_mismatches();
     let kinds = if calib.kinds.is_empty() {
-        parameter_mismatches()
+        mismatches.clone()
     } else {
         calib.kinds.clone()
     };
@@ -155,18 +156,14 @@ fn run(
     let mut cands: Vec<Candidate> = Vec::new();
     for k in kinds {
         let params = k.fit_parameters();
-        let Some(p) = params
-            .first()
-            .copied()
-            .filter(|_| parameter_mismatches().contains(&k))
-        else {
+        let Some(p) = params.first().copied().filter(|_| mismatches.contains(&k)) else {
             return Err(DiagnoseError::Option {
                 field: "kinds".into(),
                 value: f64::NAN,
                 reason: format!(
                     "`{}` is not a parameter mismatch (a factor on a base parameter); calibration fits {}",
                     k.name(),
-                    parameter_mismatches()
+                    mismatches
                         .iter()
                         .map(|k| k.name())
                         .collect::<Vec<_>>()
