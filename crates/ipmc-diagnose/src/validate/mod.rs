@@ -14,6 +14,7 @@
 //! - `seed`: the seed's own reported curves as records.
 
 mod disturbances;
+mod outcome;
 mod proof;
 mod randomized;
 mod sampling;
@@ -22,9 +23,10 @@ mod summary;
 mod worlds;
 
 pub use disturbances::{FinStall, RecordDisturbance, TankSlosh, Withheld};
+pub use outcome::{heldout_gap, CaseResult};
 pub use proof::{
-    heldout_gap, proof_camera, proof_experiment, proof_options, render_case, render_truth,
-    run_cases, truth_config, truth_solver, Case, CaseResult, Truth, ValidationConfig,
+    proof_camera, proof_experiment, proof_options, render_case, render_truth, run_cases,
+    truth_config, truth_solver, Case, Truth, ValidationConfig,
 };
 pub use randomized::{
     random_cases, run_one, run_random, Calibrate, Family, RandomCase, RandomConfig, RandomResult,

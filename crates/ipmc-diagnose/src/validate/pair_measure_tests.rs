@@ -1,7 +1,8 @@
 //! The pairs measure of the randomized validation: which members a pair record shows, and
 //! whether the verdict names them (`CaseResult::visible_members_found`).
 
-use super::proof::{Case, CaseResult, Truth};
+use super::outcome::CaseResult;
+use super::proof::{Case, Truth};
 use ipmc_model::effects::EffectKind;
 
 fn pair_result(effects: &[&str], group: &[&str], visible: [bool; 2]) -> CaseResult {

@@ -10,7 +10,8 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use super::proof::{render_truth, Case, CaseResult, Truth};
+use super::outcome::CaseResult;
+use super::proof::{render_truth, Case, Truth};
 use super::sampling::{draw_effect, log_uniform, Conditions};
 use super::worlds::MismatchWorld;
 use super::{FinStall, RecordDisturbance, TankSlosh, Withheld};

@@ -49,14 +49,7 @@ fn fmt_verdict(r: &RandomResult) -> String {
         " (miss)"
     };
     // A pair member the record does not show beside the other (see `members_visible`).
-    let hidden: Vec<String> = res
-        .case
-        .truth_names()
-        .into_iter()
-        .zip(&res.members_visible)
-        .filter(|(_, v)| !**v)
-        .map(|(n, _)| n)
-        .collect();
+    let hidden = res.members_shown(false);
     if hidden.is_empty() {
         format!("{v}{mark}")
     } else {
