@@ -7,7 +7,7 @@
 //! K_phi = 12 V/rad (one trial, on this map) it reaches the goal, though the body grazes
 //! the wall above the gap. Neither is a validation: they show what the camera changes.
 
-use crate::util::{ipmc, repo_root, temp_dir};
+use crate::util::{ipmc, repo_root, run, temp_dir};
 
 fn plan_with_camera(scenario: Option<&std::path::Path>) -> String {
     let mut cmd = ipmc();
@@ -18,13 +18,7 @@ fn plan_with_camera(scenario: Option<&std::path::Path>) -> String {
         cmd.arg(s);
     }
     cmd.args(["--track-camera", "camera:fps=3,noise_mm=0.5,seed=7"]);
-    let out = cmd.output().expect("ipmc runs");
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = run(&mut cmd, true);
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 

@@ -27,13 +27,7 @@ fn run(replan: bool) -> String {
     if replan {
         cmd.arg("--replan");
     }
-    let out = cmd.output().expect("ipmc runs");
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = crate::util::run(&mut cmd, true);
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
