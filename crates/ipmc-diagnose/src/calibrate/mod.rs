@@ -161,7 +161,7 @@ fn run(
                 field: "kinds".into(),
                 value: f64::NAN,
                 reason: format!(
-                    "`{}` is not a parameter mismatch (a factor on a base parameter); calibration fits {}",
+                    "`{}` is not a parameter mismatch (a factor on a base parameter, or a change of a base law); calibration fits {}",
                     k.name(),
                     mismatches
                         .iter()
