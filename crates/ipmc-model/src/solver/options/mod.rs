@@ -388,7 +388,7 @@ impl SolverOptions {
             return Err(ModelError::invalid(
                 "solver.rtol",
                 self.rtol,
-                "must be at least 1e-14 and below 1 (1e-6 is the default)",
+                "must be at least 1e-14 and below 1 (the default accuracy target picks about 3e-4; 1e-6 is the tight setting)",
             ));
         }
         // A zero absolute tolerance would make the error weight of a vanishing state entry
@@ -397,7 +397,7 @@ impl SolverOptions {
             return Err(ModelError::invalid(
                 "solver.atol",
                 self.atol,
-                "must be a positive, finite number in the units of the state (1e-9 is the default)",
+                "must be a positive, finite number in the units of the state (the default accuracy target picks about 3e-7; 1e-9 is the tight setting)",
             ));
         }
         if self.max_step_s.is_nan() || self.max_step_s <= 0.0 {
