@@ -1,6 +1,6 @@
 //! The calibration checked on seed numbers it was not fitted to (issue 11).
 //!
-//! ipmc fits one factor, `K_u x 0.058` (`params::K_U_CALIBRATION`), to the three steady
+//! ipmc fits one factor, `K_u x 0.0567` (`params::K_U_CALIBRATION`), to the three steady
 //! speeds at 2.5, 3.5 and 4 V (`vehicle_fidelity.rs` checks that fit). Everything here was
 //! not seen by the fit: eq 5.3's map at the other amplitudes of its 1-4.36 V range, the
 //! rise of eq 6.1 (63 % after 8.2 s, poles 5.76 and 2.13 s) and eq 6.2 (5.0 s), and the

@@ -10,24 +10,32 @@
 //! ```
 //!
 //! - `internal_damping_cost`: the default 60 s run (tethered, 4 V, 2 Hz) with the seed's
-//!   undamped beam (`eta/E = 0`) and with the default `eta/E = 0.002 s`, at n = 2, 3, 4, at
-//!   the default accuracy and at rtol 1e-6: net speed, steps, rejections, right-hand sides,
+//!   undamped beam (the default) and with `eta/E = 0.002 s`, at n = 2, 3, 4, at the
+//!   default accuracy and at rtol 1e-6: net speed, steps, rejections, right-hand sides,
 //!   wall time (best of 3) and the accepted steps per 10 s window (a top beam mode that
 //!   rang for good would keep the step count of the first window).
 //! - `fit_k_u_calibration`: the fit of `params::K_U_CALIBRATION`, the factor on Table 4.3's
 //!   `K_u` minimizing the squared log error of the three seed speeds at 2.5, 3.5 and 4 V
 //!   (the same speed measure as `vehicle_fidelity.rs`: net forward speed over the last
-//!   10 s of a 60 s run, rtol 1e-5, n = 2), by golden-section search on the log factor,
-//!   for both dampings.
-//! - `top_mode_ring_in_water`: the fin's rates at 4 kHz, whether the top beam mode rings.
+//!   10 s of a 60 s run, rtol 1e-5, n = 2), by golden-section search on the log factor.
+//!
+//! The fast test checks the default itself: the seed's beam has no structural damping.
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use ipmc_model::params::{ElectricalParams, TABLE_4_3_K_U};
+use ipmc_model::params::{ElectricalParams, FinParams, TABLE_4_3_K_U};
 use ipmc_model::sim::Simulator;
 use ipmc_model::solver::SolverOptions;
 use ipmc_model::{sim, InputConfig, ModelConfig};
+
+#[test]
+fn the_default_fin_is_the_seeds_undamped_beam() {
+    // No measured loss factor of the strip is cited, so the default carries none; the
+    // field stays for a user who has one.
+    assert_eq!(FinParams::default().internal_damping_s, 0.0);
+    assert_eq!(ModelConfig::default().fin.internal_damping_s, 0.0);
+}
 
 fn config(elements: usize, damping_s: f64, k_u_factor: f64) -> ModelConfig {
     let mut c = ModelConfig {

@@ -1,6 +1,6 @@
 //! `moment_gain`: a mismatch of the moment the strip produces per volt, the constant the
 //! seed identifies least directly (Table 4.3's `K_u` bends the 4.3 cm fin by 7.8 rad at
-//! 4 V; ipmc calibrates it by a factor of 0.058, docs/model.md). A different strip, a
+//! 4 V; ipmc calibrates it by a factor of 0.0567, docs/model.md). A different strip, a
 //! drier or wetter membrane, or a different counter-ion changes it.
 //!
 //! ```text

@@ -21,7 +21,7 @@ pub struct ElectricalParams {
     /// Charging time constant `tau_Q = R1 C`, seconds. Default 1.5251 (Table 4.3).
     #[serde(default = "defaults::tau_q_s")]
     pub tau_q_s: f64,
-    /// Moment per charge `K_u` of the whole strip, N m per coulomb. Default 1.9147e-5:
+    /// Moment per charge `K_u` of the whole strip, N m per coulomb. Default 1.8718e-5:
     /// Table 4.3's 3.3012e-4 times the calibration factor [`K_U_CALIBRATION`] that makes
     /// the vehicle reproduce the seed's speed map (docs/model.md, "Calibration").
     #[serde(default = "defaults::k_u_nm_per_c")]
@@ -61,10 +61,10 @@ pub const TABLE_4_3_K_U: f64 = 3.3012e-4;
 
 /// The factor on Table 4.3's `K_u` that makes the tethered vehicle's steady speeds match the
 /// seed's 2.5, 3.5 and 4 V points (eq 5.3, 6.1, 6.2) in the least-squares sense of the log
-/// speeds, with the default fin damping (`tests/internal_damping.rs`, `fit_k_u_calibration`,
-/// prints 0.05820; 0.05668 for the undamped beam). As printed, `K_u` bends the 4.3 cm fin by about 7.8 rad at 4 V and 2 Hz: the fin
+/// speeds, fitted with the seed's undamped beam (`fin.internal_damping_s = 0`; the fit is
+/// `tests/internal_damping.rs`, `fit_k_u_calibration`, which gives 0.05668). As printed, `K_u` bends the 4.3 cm fin by about 7.8 rad at 4 V and 2 Hz: the fin
 /// curls and the vehicle spins. See docs/model.md, "Calibration".
-pub const K_U_CALIBRATION: f64 = 0.058;
+pub const K_U_CALIBRATION: f64 = 0.0567;
 
 impl Default for ElectricalParams {
     fn default() -> Self {

@@ -41,11 +41,10 @@ pub struct FinParams {
     pub electrode_modulus_pa: f64,
     /// Kelvin-Voigt internal damping time `eta / E`, seconds: the bending stress carries a
     /// term `EI * eta/E * curvature rate`, i.e. a damping matrix `D = internal_damping_s K`.
-    /// It models a viscoelastic loss of the strip (a loss factor `omega eta/E`, 0.025 at
-    /// 2 Hz for the default). 0 switches it off: the seed's undamped beam. Default 0.002, a
-    /// modelling choice without a cited material value that the `K_u` calibration absorbs;
-    /// what switching it off costs and changes is measured in docs/model.md, "Internal
-    /// damping".
+    /// It models a viscoelastic loss of the strip for a user who has measured one (a loss
+    /// factor `omega eta/E` at the drive frequency). Default 0: the seed's beam has no
+    /// structural damping, no measured value is cited, and the solver does not need it
+    /// (docs/model.md, "Internal damping").
     #[serde(default = "defaults::internal_damping_s")]
     pub internal_damping_s: f64,
 }
@@ -76,7 +75,7 @@ mod defaults {
         144e7
     }
     pub fn internal_damping_s() -> f64 {
-        0.002
+        0.0
     }
 }
 
