@@ -176,13 +176,14 @@ fn heading_of_eq_6_5() {
 /// The `head_drag_law` entry with `fraction: 1` (a speed-independent `C_dh` of 0.097, eq
 /// 4.20's value at 10 mm/s) against eq 5.3 at the fitted and the checked amplitudes, with
 /// the same `K_u` calibration (not refitted): it flattens the map toward the seed's (speed
-/// ratio 4 V / 2.5 V: 1.95 against eq 4.20's 2.61 and the seed's 1.78), but not at 1 V.
+/// ratio 4 V / 2.5 V: 1.96 against eq 4.20's 2.63 and the seed's 1.78), but not at 1 V.
 #[test]
 fn head_drag_law_flattens_the_speed_map() {
     let constant = EffectConfig::HeadDragLaw(HeadDragLaw::default());
     let mut ratio = Vec::new();
-    // (amplitude, measured misfit band with the constant coefficient): -69 %, +2 %, +12 %
-    // (eq 4.20: -73 %, -20 %, +18 %).
+    // (amplitude, measured misfit band with the constant coefficient): -69 %, +3 %, +13 %
+    // (eq 4.20: -72 %, -19 %, +19 %; before issue 11 turned the fin's damping off and
+    // refitted K_u: -69 %, +2 %, +12 % and -73 %, -20 %, +18 %).
     for (a, band) in [
         (1.0, (-0.75, -0.62)),
         (2.5, (-0.04, 0.08)),
@@ -209,6 +210,6 @@ fn head_drag_law_flattens_the_speed_map() {
     }
     let (r_base, r_const) = (ratio[2].0 / ratio[1].0, ratio[2].1 / ratio[1].1);
     println!("speed ratio 4 V / 2.5 V: eq 4.20 {r_base:.2}, constant {r_const:.2}, seed 1.78");
-    // Measured 1.95 against 2.61.
+    // Measured 1.96 against 2.63 (1.95 against 2.61 with the former fin damping).
     assert!(r_const > 1.85 && r_const < 2.05 && r_base > 2.5);
 }

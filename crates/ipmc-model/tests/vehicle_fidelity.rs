@@ -82,7 +82,7 @@ fn steady_speed_map_matches_the_seed_within_25_percent() {
             v_seed * 1e3,
             err * 100.0
         );
-        // The calibrated model is within 25 % at each point (measured: -19 %, +6 %, +17 %).
+        // The calibrated model is within 25 % at each point (measured: -19 %, +7 %, +19 %).
         assert!(
             err.abs() < 0.25,
             "A = {a} V: {v} m/s vs the seed's {v_seed}"
@@ -129,7 +129,7 @@ fn biased_sine_turns_the_vehicle_like_eq_6_5() {
     println!("heading change 10 s after the bias step: {d_half:.3} rad (0.5 V), {d_one:.3} rad (1 V); eq 6.5: 0.187, 0.375");
     // A positive bias turns the vehicle counterclockwise, as eq 6.5's positive gain says.
     assert!(d_half > 0.0 && d_one > 0.0);
-    // Of the order of eq 6.5: within a factor 3 (measured: about 0.57 of it).
+    // Of the order of eq 6.5: within a factor 3 (measured: about 0.56 of it).
     for (d, g) in [(d_half, 0.187), (d_one, 0.375)] {
         assert!(d > g / 3.0 && d < 3.0 * g, "{d} rad vs eq 6.5's {g}");
     }

@@ -4,7 +4,8 @@
 //!
 //! - another discretization: `n = 3` finite elements instead of 2 (ch 4.4);
 //! - another quadrature: 3 Gauss-Legendre points per element instead of 4 (eq 3.13, 4.13);
-//! - the fin's Kelvin-Voigt internal damping off;
+//! - the fin's Kelvin-Voigt internal damping on (`eta/E` = 0.002 s; the default model has
+//!   none, the seed's undamped beam);
 //! - `K_u` (eq 2.6) and the head's drag (eq 4.20) off by a few percent, drawn per session
 //!   (uniform in +-6 % and +-8 %);
 //! - a head drag law variant: `C_dh(V)` halfway between eq 4.20 and its value at 10 mm/s
@@ -26,6 +27,9 @@ pub struct MismatchWorld {
     pub head_drag_factor: f64,
 }
 
+/// The mismatch world's Kelvin-Voigt damping time `eta/E`, s (the default model has 0).
+const WORLD_INTERNAL_DAMPING_S: f64 = 0.002;
+
 impl MismatchWorld {
     /// Draws the world's factors.
     pub fn draw(rng: &mut SplitMix64) -> Self {
@@ -40,7 +44,9 @@ impl MismatchWorld {
         let mut m = base.clone();
         m.elements = 3;
         m.gauss_points = 3;
-        m.fin.internal_damping_s = 0.0;
+        // A form the catalog cannot express: the fin's Kelvin-Voigt loss, which the default
+        // model no longer has (the former default eta/E = 0.002 s, docs/model.md).
+        m.fin.internal_damping_s = WORLD_INTERNAL_DAMPING_S;
         m.electrical.k_u_nm_per_c *= self.k_u_factor;
         let c10 = poly_eval(&m.hydro.head_cd_poly, 0.01);
         let poly: Vec<f64> = m
@@ -57,7 +63,8 @@ impl MismatchWorld {
     /// A one-line description.
     pub fn describe(&self) -> String {
         format!(
-            "n = 3, 3 Gauss points, no internal damping, K_u x {:.3}, C_dh x {:.3} (blended law)",
+            "n = 3, 3 Gauss points, internal damping {WORLD_INTERNAL_DAMPING_S} s, K_u x {:.3}, \
+             C_dh x {:.3} (blended law)",
             self.k_u_factor, self.head_drag_factor
         )
     }
@@ -75,6 +82,9 @@ mod tests {
         let m = w.model(&base);
         assert!(m.validate().is_ok());
         assert_eq!((m.elements, m.gauss_points), (3, 3));
+        // The fin's internal damping differs from the default model's (none).
+        assert_eq!(base.fin.internal_damping_s, 0.0);
+        assert!(m.fin.internal_damping_s > 0.0);
         // At 10 mm/s the blended law is the factor times eq 4.20; at 5 mm/s it is between
         // eq 4.20 and the 10 mm/s value.
         let c = |p: &[f64], v| poly_eval(p, v);
