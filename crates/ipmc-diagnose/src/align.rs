@@ -17,12 +17,17 @@
 //! `sigma_d^2 = 2 / cost''`.
 //!
 //! The scenario's own offset and every candidate's are then searched (raw least squares)
-//! only in a window of one and a quarter drive periods around the robust offset (wider if
-//! its uncertainty is larger), and each full fit carries the offset as a nuisance
-//! parameter inside that window (`refine`).
+//! only in a window. In the calibration: three quarters of a drive period around the
+//! onset's offset when the record's first seconds pick the period decisively (`onset`),
+//! otherwise one and a quarter drive periods around the robust offset (wider if its
+//! uncertainty is larger). In the diagnosis the window is the whole search range and the
+//! robust and onset offsets are reported (confined to either window, two of the proof's
+//! records, `supply_sag` and `fin_stiffness_scale`, are named wrong). Each full fit
+//! carries the offset as a nuisance parameter inside the window (`refine`).
 
 use super::noise::{noise_sigma, noise_sigma_harmonic};
 use super::observations::Observations;
+use super::onset::{onset_offset, onset_window};
 use super::split::Split;
 use super::{DiagnoseError, DiagnoseOptions};
 use crate::measure::{MeasureError, MeasuredData, Trajectory};
@@ -38,6 +43,11 @@ pub struct Aligned {
     pub robust_offset_s: f64,
     /// Its standard error, s.
     pub robust_offset_std_s: f64,
+    /// The offset the record's first seconds prefer (`onset`), s; NaN when too few
+    /// frames are early.
+    pub onset_offset_s: f64,
+    /// Its margin over the best offset at least half a drive period away (`-2 ln L`).
+    pub onset_margin: f64,
     /// The offset window every candidate is aligned in, s.
     pub window_s: (f64, f64),
     /// The best raw least-squares offset of the scenario as given inside the window, s.
@@ -52,10 +62,12 @@ pub(crate) fn offset_step(f: f64) -> f64 {
 }
 
 /// Aligns `data` with the scenario's tight run `tight` (drive at `f` Hz). With
-/// `windowed`, the candidates' offsets are confined to the robust offset's window (the
-/// calibration); without, the window is the whole search range and the robust offset is
-/// only reported (the diagnosis, until its proof tests are re-tuned to the window: with
-/// it the proof's `fin_stiffness_scale` record ended `unexplained`).
+/// `windowed`, the candidates' offsets are confined to the onset's window when it is
+/// decisive, else to the robust offset's (the calibration); without, the window is the
+/// whole search range and both offsets are only reported (the diagnosis, until its proof
+/// tests are re-tuned to a window: with the robust window the proof's
+/// `fin_stiffness_scale` record ended `unexplained`, with the onset's it and the
+/// `supply_sag` record were named wrong).
 pub fn align(
     data: &MeasuredData,
     tight: &Trajectory,
@@ -103,10 +115,13 @@ pub fn align(
     let step = offset_step(f);
     let (robust, robust_std) = robust_offset(&obs, tight, &sigma, -max, max, step);
     let half = (1.25 * period).max(3.0 * robust_std).min(max.max(step));
-    let window_s = if windowed {
-        ((robust - half).max(-max), (robust + half).min(max))
-    } else {
+    let onset = onset_offset(&obs, tight, &sigma, max, step, period);
+    let window_s = if !windowed {
         (-max, max)
+    } else if let Some(w) = onset_window(onset, period, max) {
+        w
+    } else {
+        ((robust - half).max(-max), (robust + half).min(max))
     };
     if robust_std > 0.5 * period {
         notes.push(format!(
@@ -126,6 +141,8 @@ pub fn align(
         sigma,
         robust_offset_s: robust,
         robust_offset_std_s: robust_std,
+        onset_offset_s: onset.map_or(f64::NAN, |o| o.offset_s),
+        onset_margin: onset.map_or(f64::NAN, |o| o.margin),
         window_s,
         offset_s,
         notes,
@@ -152,7 +169,14 @@ pub(crate) fn best_in(
 /// The gain- and trend-free misfit of `traj` at offset `d`: per channel `c`, the residual
 /// sum of squares `S_c` (noise units) of `y ~ a s(t - d) + b + c t`; the cost is the
 /// profile log-likelihood `sum n_c ln(S_c / n_c)`. Returns it with the degrees of freedom.
-fn robust_cost(obs: &Observations, traj: &Trajectory, sigma: &[f64], d: f64) -> (f64, usize) {
+/// Only the frames stamped at or before `t_max` count (the onset's early cost, `onset`).
+pub(crate) fn robust_cost(
+    obs: &Observations,
+    traj: &Trajectory,
+    sigma: &[f64],
+    d: f64,
+    t_max: f64,
+) -> (f64, usize) {
     let mut total = 0.0;
     let mut dof = 0usize;
     let t_mid = obs.t.first().copied().unwrap_or(0.0);
@@ -166,7 +190,7 @@ fn robust_cost(obs: &Observations, traj: &Trajectory, sigma: &[f64], d: f64) -> 
         let mut incr = Normal3::default();
         let mut prev: Option<(f64, f64, f64)> = None;
         for i in 0..obs.len() {
-            if obs.ch[i] != ci {
+            if obs.ch[i] != ci || obs.t[i] > t_max {
                 continue;
             }
             let s = traj.value(ch, obs.t[i] - d) / sigma[ci];
@@ -276,7 +300,7 @@ pub(crate) fn robust_offset(
     let costs: Vec<(f64, f64)> = (0..=n)
         .map(|k| {
             let d = lo + h * k as f64;
-            (d, robust_cost(obs, traj, sigma, d).0)
+            (d, robust_cost(obs, traj, sigma, d, f64::INFINITY).0)
         })
         .collect();
     let (kb, _) = costs
@@ -288,7 +312,7 @@ pub(crate) fn robust_offset(
     // Finer parabola around the grid minimum.
     let d0 = costs[kb].0;
     let hf = 0.25 * h;
-    let c = |d: f64| robust_cost(obs, traj, sigma, d);
+    let c = |d: f64| robust_cost(obs, traj, sigma, d, f64::INFINITY);
     let (cm, _) = c(d0);
     let (c_lo, _) = c(d0 - hf);
     let (c_hi, _) = c(d0 + hf);

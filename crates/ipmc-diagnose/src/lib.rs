@@ -46,6 +46,7 @@ mod localize;
 pub mod measure;
 mod noise;
 mod observations;
+mod onset;
 mod options;
 #[cfg(test)]
 mod proof_tests;

@@ -74,6 +74,12 @@ pub struct Alignment {
     pub robust_offset_s: f64,
     /// Its standard error, s.
     pub robust_offset_std_s: f64,
+    /// The offset the record's first seconds prefer (the motion onset and the first
+    /// strokes, see docs/diagnose.md), s; NaN when the record has too few early frames.
+    pub onset_offset_s: f64,
+    /// How strongly (`-2 ln L` over the best offset half a drive period or more away); at
+    /// 6 or more the candidates' offsets are confined to its drive period.
+    pub onset_margin: f64,
     /// The window the candidates' offsets were searched in, s.
     pub window_s: (f64, f64),
     /// The largest offset searched, s.

@@ -579,6 +579,8 @@ pub(super) fn run(
             offset_after_std_s: selected.last().map(|s| s.offset_std_s).unwrap_or(f64::NAN),
             robust_offset_s: aligned.robust_offset_s,
             robust_offset_std_s: aligned.robust_offset_std_s,
+            onset_offset_s: aligned.onset_offset_s,
+            onset_margin: aligned.onset_margin,
             window_s: aligned.window_s,
             max_offset_s: options.max_offset_s,
             noise: ctx.channel_noise(),

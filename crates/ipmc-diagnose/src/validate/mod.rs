@@ -40,4 +40,6 @@ pub use summary::{
 pub use worlds::MismatchWorld;
 
 #[cfg(test)]
+mod onset_tests;
+#[cfg(test)]
 mod pair_measure_tests;
