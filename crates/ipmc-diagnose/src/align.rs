@@ -18,9 +18,9 @@
 //!
 //! The scenario's own offset and every candidate's are then searched (raw least squares)
 //! only in a window. In the calibration: three quarters of a drive period around the
-//! onset's offset when the record's first seconds pick the period decisively (`onset`),
-//! otherwise one and a quarter drive periods around the robust offset (wider if its
-//! uncertainty is larger). In the diagnosis the window is the whole search range and the
+//! onset's offset when the record's first seconds pick, decisively, another drive period
+//! than the robust offset (`onset`), otherwise one and a quarter drive periods around the
+//! robust offset (wider if its uncertainty is larger). In the diagnosis the window is the whole search range and the
 //! robust and onset offsets are reported (confined to either window, two of the proof's
 //! records, `supply_sag` and `fin_stiffness_scale`, are named wrong). Each full fit
 //! carries the offset as a nuisance parameter inside the window (`refine`).
@@ -63,7 +63,8 @@ pub(crate) fn offset_step(f: f64) -> f64 {
 
 /// Aligns `data` with the scenario's tight run `tight` (drive at `f` Hz). With
 /// `windowed`, the candidates' offsets are confined to the onset's window when it is
-/// decisive, else to the robust offset's (the calibration); without, the window is the
+/// decisive and picks another drive period than the robust offset, else to the robust
+/// offset's (the calibration); without, the window is the
 /// whole search range and both offsets are only reported (the diagnosis, until its proof
 /// tests are re-tuned to a window: with the robust window the proof's
 /// `fin_stiffness_scale` record ended `unexplained`, with the onset's it and the
@@ -118,7 +119,12 @@ pub fn align(
     let onset = onset_offset(&obs, tight, &sigma, max, step, period);
     let window_s = if !windowed {
         (-max, max)
-    } else if let Some(w) = onset_window(onset, period, max) {
+    } else if let Some(w) = onset_window(onset, period, max)
+        .filter(|_| onset.is_some_and(|o| (o.offset_s - robust).abs() >= 0.5 * period))
+    {
+        // The onset only overrides the robust offset's choice of the drive period; where
+        // both agree the robust window stays (narrowed to the onset's, tuning seed 4's
+        // calibration moved and its mismatch-world verdict went wrong).
         w
     } else {
         ((robust - half).max(-max), (robust + half).min(max))

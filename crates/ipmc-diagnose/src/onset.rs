@@ -15,10 +15,14 @@
 //! best offset at least half a drive period away minus the minimum (a `-2 ln L`
 //! difference), say which period the record's onset prefers and how strongly.
 //!
-//! When the margin is at least [`ONSET_MARGIN`], the calibration confines every clock
-//! offset (the scenario's, each fit's nuisance offset and its period-alias tries) to
-//! `d_on` +- 0.75 drive periods instead of the robust offset's window: the phase is still
-//! fitted jointly with the parameters, but no fit can move to another period. Below the
+//! When the margin is at least [`ONSET_MARGIN`] and `d_on` lies half a drive period or
+//! more from the robust offset (the two disagree on the period), the calibration confines
+//! every clock offset (the scenario's, each fit's nuisance offset and its period-alias
+//! tries) to `d_on` +- 0.75 drive periods instead of the robust offset's window: the phase
+//! is still fitted jointly with the parameters, but no fit can move to another period.
+//! Where the two agree the robust window stays: confining to the narrower onset window
+//! there changed tuning seed 4's calibration and its mismatch-world verdict went from
+//! `pwm_drive + fin_stiffness_scale` to a wrong `supply_sag`. Below the
 //! margin the onset says nothing decisive (a record started with the drive at high noise,
 //! where the first strokes are within the noise) and the robust window stays. The
 //! diagnosis reports `d_on` and the margin but does not confine its candidates yet:
