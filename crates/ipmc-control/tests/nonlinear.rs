@@ -32,16 +32,34 @@ fn closed_loop_with(
     loop_cfg: &ClosedLoopConfig,
     effects_yaml: &str,
 ) -> (ClosedLoopRecord, RunMetrics) {
+    let (rec, m) = closed_loop_on(
+        &ModelConfig::default(),
+        yaml,
+        duration_s,
+        loop_cfg,
+        effects_yaml,
+    );
+    println!("{}", m.table());
+    (rec, m)
+}
+
+/// [`closed_loop_with`] on a given vehicle model (the sensitivity sweep varies it), quiet.
+fn closed_loop_on(
+    model: &ModelConfig,
+    yaml: &str,
+    duration_s: f64,
+    loop_cfg: &ClosedLoopConfig,
+    effects_yaml: &str,
+) -> (ClosedLoopRecord, RunMetrics) {
     let cfg: ControllerConfig = serde_yaml::from_str(yaml).unwrap();
     let mut c = cfg
         .build_with::<ControlError>("controller", |_| unreachable!())
         .unwrap();
-    let model = ModelConfig::default();
     let effect_cfgs: Vec<EffectConfig> = serde_yaml::from_str(effects_yaml).unwrap();
     let effects = build_effects(
         &effect_cfgs,
         &BuildContext {
-            model: &model,
+            model,
             horizon_s: duration_s,
         },
     )
@@ -54,11 +72,12 @@ fn closed_loop_with(
     });
     let drive = wrap_source(&effects, drive);
     // The former tolerances (rtol 1e-6, max step 0.01 s), not the default accuracy target:
-    // the decoupler designed from the printed plant has a heading loop that drifts (see its
-    // test), and at the default target (rtol 3e-4) its 25-30 s heading comes out 16.6 deg
-    // instead of 7.2 deg. The accuracy target is calibrated on open-loop runs; a marginal
-    // closed loop amplifies the integration error, so these tests pin the tight solution.
-    let sim = Simulator::new(&model, effects.clone(), &SolverOptions::tight(), drive).unwrap();
+    // the decoupler designed from the printed plant drives the amplitude around a limit
+    // cycle and loses the heading (see its test), and with the former fin damping its
+    // 25-30 s heading came out 16.6 deg at the default target (rtol 3e-4) instead of
+    // 7.2 deg. The accuracy target is calibrated on open-loop runs; a marginal closed loop
+    // amplifies the integration error, so these tests pin the tight solution.
+    let sim = Simulator::new(model, effects.clone(), &SolverOptions::tight(), drive).unwrap();
     let mut vehicle = SimVehicle::with_effects(sim, 5.0, effects);
     let r = ReferenceSchedule::speed_and_heading_step(V_REF, 0.0, 10f64.to_radians(), 15.0);
     let rec = run(
@@ -71,7 +90,6 @@ fn closed_loop_with(
     )
     .unwrap();
     let m = compute(&rec);
-    println!("{}", m.table());
     (rec, m)
 }
 
@@ -113,21 +131,53 @@ fn pi_variant_removes_most_of_the_error_on_the_nonlinear_vehicle() {
 }
 
 #[test]
-fn linear_model_decoupler_tracks_with_the_coupling_the_seed_observes() {
-    // Designed from the printed plant (eq 8.2-8.4), run on the nonlinear model. Measured over
-    // 25-30 s: speed 10 % below the command, heading 7.2 degrees of 10 (the bias sits at the
-    // 0.5 V limit of ch 6.3); run longer, the heading loop of this design drifts away, which
-    // `decoupler_designed_from_the_identified_plant` avoids by designing from ch 6.1's plant.
-    let (rec, m) = closed_loop("kind: decoupling\nplant: seed-eq-8.2", 30.0);
-    let (v, h) = means(&rec, 25.0, 30.0);
-    println!("mean speed {:.3} mm/s, heading {h:.2} deg", v * 1e3);
-    assert!((v - V_REF).abs() < 0.2 * V_REF, "speed {v}");
-    assert!(h > 5.0 && h < 12.0, "heading {h}");
-    // Fig 6.11: the heading step is not decoupled from the speed on the nonlinear plant.
+fn linear_model_decoupler_shows_the_coupling_and_loses_the_heading() {
+    // Designed from the printed plant (eq 8.2-8.4), run on the nonlinear model. What holds
+    // on all 18 vehicles of `sensitivity_of_the_printed_plant_decoupler` (K_u x0.95-1.05,
+    // eta/E 0 or 0.002 s, C_dh x0.95-1.05; docs/control.md, "Sensitivity to the model"):
+    // - the amplitude never settles: d11 inverts eq 6.1's second-order lag (high-frequency
+    //   gain 11.3 V per mm/s), and with the half-stroke lag of the averaged speed the loop
+    //   cycles between the 0 and 4 V limits of ch 6.3 (0..4 V, 47-68 % of the control
+    //   instants at a limit over 10-30 s);
+    // - the heading step moves the speed (fig 6.11's interaction): 1.30-2.00 mm/s;
+    // - the speed overshoots the command, 5.68-6.85 mm/s over 15-20 s;
+    // - the heading is lost: with the bias held at +0.5 V the vehicle turns away from the
+    //   10 degree reference, -12 to -25 degrees over 30-35 s (the cycling stroke turns it
+    //   more than the bias limit can correct; open loop, +0.5 V turns it positive).
+    // The former "7.2 degrees at 25-30 s" was the heading passing through on the way down
+    // (with the former fin damping the runaway started 6 s later): not a tracking result.
+    // `decoupler_designed_from_the_identified_plant` designs from ch 6.1's plant instead.
+    let (rec, m) = closed_loop("kind: decoupling\nplant: seed-eq-8.2", 35.0);
+    for k in 0..7 {
+        let (t0, t1) = (5.0 * k as f64, 5.0 * (k + 1) as f64);
+        let (v, h) = means(&rec, t0, t1);
+        let (a, b) = mean_command(&rec, t0, t1);
+        println!(
+            "{t0:2.0}-{t1:2.0} s: {:.2} mm/s, {h:6.2} deg, amplitude {a:.2} V, bias {b:+.2} V",
+            v * 1e3
+        );
+    }
+    let (a_lo, a_hi, at_limit) = amplitude_cycle(&rec, 10.0, 30.0);
+    println!(
+        "amplitude {a_lo:.2}..{a_hi:.2} V over 10-30 s, {:.0} % at a limit",
+        at_limit * 100.0
+    );
+    assert!(
+        a_lo < 0.01 && a_hi > 3.99 && at_limit > 0.35,
+        "the amplitude no longer cycles between its limits ({a_lo}..{a_hi} V, {at_limit}): \
+         update docs/control.md"
+    );
     let coupling = m.speed_deviation_after_heading_steps_mps[0].1;
     assert!(
-        coupling > 0.02 * V_REF,
-        "coupling {coupling} m/s: expected a visible interaction"
+        coupling > 0.2 * V_REF,
+        "coupling {coupling} m/s: expected the interaction of fig 6.11"
+    );
+    let (v, _) = means(&rec, 15.0, 20.0);
+    assert!(v > 1.1 * V_REF, "speed over 15-20 s {v}");
+    let (_, h) = means(&rec, 30.0, 35.0);
+    assert!(
+        h < -5.0,
+        "heading over 30-35 s {h} deg: the printed-plant decoupler now holds it, update docs/control.md"
     );
 }
 
@@ -327,32 +377,174 @@ fn mrac_long_runs_and_other_rates() {
 
 #[test]
 fn amplitude_priority_keeps_the_speed_of_a_weak_fin() {
-    // With x0.75 the moment the bias-first peak limit ends with the amplitude squeezed
-    // (measured 3.71 mm/s, bias 1.9 V); amplitude-first reaches the speed (5.001 mm/s) and
-    // the heading pays (10.7 degrees). docs/control.md, "Robustness to the fin's moment".
-    let effects = "[{kind: moment_gain, factor: 0.75}]";
+    // With x0.6 the moment the fin cannot give 5 mm/s and 10 degrees within the 5 V peak.
+    // What holds on all 18 vehicles of `sensitivity_of_the_voltage_priority` (means over
+    // 50-60 s; docs/control.md, "Sensitivity to the model"): bias first holds the heading
+    // (10.10-10.22 degrees) and leaves the speed short (2.03-3.77 mm/s); amplitude first
+    // keeps the speed (4.63-5.86 mm/s, at least 1.04 mm/s faster) and the heading pays
+    // (its largest error over 40-60 s is 7.3 degrees or more; it oscillates or stays at
+    // 0). At x0.75 the moment sits at the margin where the end state depends on the
+    // transient: neither order's outcome holds across the 18 vehicles, so it is not tested.
+    let effects = "[{kind: moment_gain, factor: 0.6}]";
     let cfg = ClosedLoopConfig::default();
     let (bias_first, _) = closed_loop_with(MRAC_SAMPLED, 60.0, &cfg, effects);
     let amplitude_first_yaml = format!("{MRAC_SAMPLED}voltage_priority: amplitude\n");
     let (amplitude_first, _) = closed_loop_with(&amplitude_first_yaml, 60.0, &cfg, effects);
     let (v_b, h_b) = means(&bias_first, 50.0, 60.0);
     let (v_a, h_a) = means(&amplitude_first, 50.0, 60.0);
+    let (_, eh_a) = max_errors(&amplitude_first, 40.0, 60.0);
     println!(
-        "bias first {:.4} mm/s, {h_b:.3} deg; amplitude first {:.4} mm/s, {h_a:.3} deg",
+        "bias first {:.4} mm/s, {h_b:.3} deg; amplitude first {:.4} mm/s, {h_a:.3} deg \
+         (largest heading error over 40-60 s {eh_a:.2} deg)",
         v_b * 1e3,
         v_a * 1e3
     );
     assert!(
-        v_b < 0.9 * V_REF,
+        v_b < 0.8 * V_REF,
         "bias first now reaches {v_b} m/s: the lock at the limit is gone, update docs/control.md"
     );
+    assert!((h_b - 10.0).abs() < 0.5, "bias first: heading {h_b}");
     assert!(
-        (v_a - V_REF).abs() < 0.01 * V_REF,
+        v_a > 0.9 * V_REF && v_a < 1.2 * V_REF,
         "amplitude first: speed {v_a}"
     );
-    assert!((h_a - 10.0).abs() < 1.5, "amplitude first: heading {h_a}");
-    assert!(amplitude_first
-        .samples
-        .iter()
-        .all(|s| s.command.amplitude_v + s.command.bias_v.abs() <= 5.0 + 1e-12));
+    assert!(
+        v_a - v_b > 0.15 * V_REF,
+        "amplitude first {v_a} m/s against bias first {v_b} m/s"
+    );
+    assert!(
+        eh_a > 3.0,
+        "amplitude first now holds the heading (largest error {eh_a} deg): update docs/control.md"
+    );
+    for rec in [&bias_first, &amplitude_first] {
+        assert!(rec
+            .samples
+            .iter()
+            .all(|s| s.command.amplitude_v + s.command.bias_v.abs() <= 5.0 + 1e-12));
+    }
+}
+
+/// The model's constants the two marginal results above depend on, varied over the range
+/// the calibration leaves open: the moment per volt (`K_u`'s factor, fitted to three speeds
+/// that it misses by up to 19 %; x0.95-x1.05), the fin's Kelvin-Voigt damping (0, the
+/// default, or the former 0.002 s, which no cited loss factor decides) and the head drag
+/// (`C_dh` x0.95-x1.05): 18 vehicles.
+fn varied_models() -> Vec<(String, ModelConfig)> {
+    let mut out = Vec::new();
+    for damping_s in [0.0, 0.002] {
+        for moment in [0.95, 1.0, 1.05] {
+            for drag in [0.95, 1.0, 1.05] {
+                let mut model = ModelConfig::default();
+                model.moment_scale = moment;
+                model.fin.internal_damping_s = damping_s;
+                for c in model.hydro.head_cd_poly.iter_mut() {
+                    *c *= drag;
+                }
+                out.push((
+                    format!("K_u x{moment}, eta/E {damping_s} s, C_dh x{drag}"),
+                    model,
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// Mean command (amplitude, bias) over `[t0, t1)`, V.
+fn mean_command(rec: &ClosedLoopRecord, t0: f64, t1: f64) -> (f64, f64) {
+    let w: Vec<_> = rec.window(t0, t1).collect();
+    let n = w.len() as f64;
+    (
+        w.iter().map(|s| s.command.amplitude_v).sum::<f64>() / n,
+        w.iter().map(|s| s.command.bias_v).sum::<f64>() / n,
+    )
+}
+
+/// The range of the amplitude command over `[t0, t1)` (V) and the share of the control
+/// instants with the amplitude at one of its limits (0 and 4 V for the decoupler, ch 6.3).
+fn amplitude_cycle(rec: &ClosedLoopRecord, t0: f64, t1: f64) -> (f64, f64, f64) {
+    let mut last = f64::NEG_INFINITY;
+    let (mut lo, mut hi, mut n, mut at) = (f64::INFINITY, f64::NEG_INFINITY, 0usize, 0usize);
+    for s in rec.window(t0, t1) {
+        // One entry per control instant (the record holds every simulator sample).
+        if s.t_s - last < 0.049 {
+            continue;
+        }
+        last = s.t_s;
+        let a = s.command.amplitude_v;
+        lo = lo.min(a);
+        hi = hi.max(a);
+        n += 1;
+        if a < 0.01 || a > 3.99 {
+            at += 1;
+        }
+    }
+    (lo, hi, at as f64 / n as f64)
+}
+
+/// The printed-plant decoupler of `linear_model_decoupler_shows_the_coupling_and_loses_the_heading`
+/// on the 18 vehicles of [`varied_models`], 40 s: speed, heading and bias per 5 s window
+/// and the coupling; the test asserts what holds on all of them (docs/control.md,
+/// "Sensitivity to the model"). About 5 minutes:
+/// `cargo test -p ipmc-control --release --test nonlinear -- --ignored --nocapture sensitivity_of_the_printed`.
+#[test]
+#[ignore]
+fn sensitivity_of_the_printed_plant_decoupler() {
+    println!("vehicle | speed mm/s / heading deg / bias V per 5 s window from 10 to 40 s | coupling mm/s | amplitude");
+    for (label, model) in varied_models() {
+        let cfg = ClosedLoopConfig::default();
+        let yaml = "kind: decoupling\nplant: seed-eq-8.2";
+        let (rec, m) = closed_loop_on(&model, yaml, 40.0, &cfg, "[]");
+        let windows: Vec<String> = (2..8)
+            .map(|k| {
+                let (t0, t1) = (5.0 * k as f64, 5.0 * (k + 1) as f64);
+                let (v, h) = means(&rec, t0, t1);
+                let (_, b) = mean_command(&rec, t0, t1);
+                format!("{:.2}/{h:.1}/{b:+.2}", v * 1e3)
+            })
+            .collect();
+        let coupling = m.speed_deviation_after_heading_steps_mps[0].1;
+        let (a_lo, a_hi, at_limit) = amplitude_cycle(&rec, 10.0, 30.0);
+        println!(
+            "{label} | {} | {:.2} | A {a_lo:.2}..{a_hi:.2} V over 10-30 s, {:.0} % at a limit",
+            windows.join(" "),
+            coupling * 1e3,
+            at_limit * 100.0
+        );
+    }
+}
+
+/// The MRAC with a weak fin (x0.6, x0.65, x0.75 on the moment) under both voltage
+/// priorities on the 18 vehicles of [`varied_models`], 60 s, means over 50-60 s; the test
+/// asserts what holds on all of them (docs/control.md, "Sensitivity to the model"). About
+/// 15 minutes:
+/// `cargo test -p ipmc-control --release --test nonlinear -- --ignored --nocapture sensitivity_of_the_voltage`.
+#[test]
+#[ignore]
+fn sensitivity_of_the_voltage_priority() {
+    println!("vehicle | fin | bias first: mm/s deg | amplitude first: mm/s deg (heading range 40-60 s; A, B)");
+    let amplitude_first_yaml = format!("{MRAC_SAMPLED}voltage_priority: amplitude\n");
+    for (label, model) in varied_models() {
+        for fin in [0.6, 0.65, 0.75] {
+            let cfg = ClosedLoopConfig::default();
+            let effects = format!("[{{kind: moment_gain, factor: {fin}}}]");
+            let (bias_first, _) = closed_loop_on(&model, MRAC_SAMPLED, 60.0, &cfg, &effects);
+            let (amplitude_first, _) =
+                closed_loop_on(&model, &amplitude_first_yaml, 60.0, &cfg, &effects);
+            let (v_b, h_b) = means(&bias_first, 50.0, 60.0);
+            let (v_a, h_a) = means(&amplitude_first, 50.0, 60.0);
+            let (h_lo, h_hi) = amplitude_first
+                .window(40.0, 60.0)
+                .map(|s| s.measurement.heading_rad.to_degrees())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+                    (lo.min(h), hi.max(h))
+                });
+            let (a, b) = mean_command(&amplitude_first, 50.0, 60.0);
+            println!(
+                "{label} | x{fin} | {:.3} {h_b:.2} | {:.3} {h_a:.2} ({h_lo:.1}..{h_hi:.1}; {a:.2} V, {b:.2} V)",
+                v_b * 1e3,
+                v_a * 1e3
+            );
+        }
+    }
 }

@@ -151,7 +151,7 @@ fn heading_of_eq_6_5() {
                 segments: vec![seg(0.0, 0.0), seg(10.0, bias_v)],
                 limit_v: 5.0,
             },
-            30.0,
+            40.0,
         )
         .iter()
         .map(|s| s.heading_rad)
@@ -162,15 +162,18 @@ fn heading_of_eq_6_5() {
     let d = |k: usize| one[k] - base[k];
     // Eq 6.5's step response 10 s after the step: 0.375 rad per volt.
     let at_20 = d(200);
-    // The slow ramp after the quick turn, deg/s per volt, from 20 s to 30 s.
-    let ramp = (d(300) - d(200)).to_degrees() / 10.0;
+    // The steady ramp after the quick turn, deg/s per volt, from 20 s to 30 s after the
+    // step (`heading_ramp_by_window`: it rises through 0.13 over 10-20 s and is 0.167 from
+    // 30 s on; eq 6.5 itself settles, 0.009 over 20-30 s).
+    let ramp = (d(400) - d(300)).to_degrees() / 10.0;
     println!(
         "eq 6.5 check, 1 V: {at_20:.3} rad 10 s after the step (eq 6.5: 0.375), ratio {:.2}; \
-         ramp {ramp:.3} deg/s per volt",
+         ramp {ramp:.3} deg/s per volt 20-30 s after the step",
         at_20 / 0.375
     );
-    assert!((0.45..0.70).contains(&(at_20 / 0.375)), "{at_20}");
-    assert!((0.10..0.25).contains(&ramp), "{ramp}");
+    // Measured 0.210 rad (ratio 0.56) and 0.162 deg/s per volt.
+    assert!((0.50..0.62).contains(&(at_20 / 0.375)), "{at_20}");
+    assert!((0.15..0.18).contains(&ramp), "{ramp}");
 }
 
 /// The `head_drag_law` entry with `fraction: 1` (a speed-independent `C_dh` of 0.097, eq
@@ -212,4 +215,57 @@ fn head_drag_law_flattens_the_speed_map() {
     println!("speed ratio 4 V / 2.5 V: eq 4.20 {r_base:.2}, constant {r_const:.2}, seed 1.78");
     // Measured 1.96 against 2.63 (1.95 against 2.61 with the former fin damping).
     assert!(r_const > 1.85 && r_const < 2.05 && r_base > 2.5);
+}
+
+/// The heading's ramp after a bias step, per volt, over several windows and two biases:
+/// which definition gives which number (docs/model.md, "Remaining misfit", the heading).
+/// A = 3 V, the bias stepped at 10 s, 70 s runs, the heading against the unbiased run.
+/// `cargo test --release -p ipmc-model --test calibration_checks -- --ignored --nocapture ramp`.
+#[test]
+#[ignore]
+fn heading_ramp_by_window() {
+    let heading = |bias_v: f64| -> Vec<f64> {
+        let seg = |t_s, bias_v| ScheduleSegment {
+            t_s,
+            amplitude_v: 3.0,
+            bias_v,
+            frequency_hz: 2.0,
+        };
+        run(
+            InputConfig::Schedule {
+                segments: vec![seg(0.0, 0.0), seg(10.0, bias_v)],
+                limit_v: 5.0,
+            },
+            70.0,
+        )
+        .iter()
+        .map(|s| s.heading_rad)
+        .collect()
+    };
+    let base = heading(0.0);
+    for bias_v in [0.5, 1.0] {
+        let h = heading(bias_v);
+        // 1 s means (a stroke-average of two strokes) at `t` s after the step.
+        let mean_at = |t: f64| {
+            let k = ((10.0 + t) * 10.0).round() as usize;
+            (k - 5..k + 5).map(|i| h[i] - base[i]).sum::<f64>() / 10.0
+        };
+        let mut line = format!(
+            "bias {bias_v} V: heading at 10 s {:.3} rad/V;",
+            mean_at(10.0) / bias_v
+        );
+        for (t0, t1) in [
+            (2.0, 10.0),
+            (5.0, 15.0),
+            (10.0, 20.0),
+            (20.0, 30.0),
+            (30.0, 50.0),
+            (10.0, 50.0),
+            (50.0, 59.0),
+        ] {
+            let ramp = (mean_at(t1) - mean_at(t0)).to_degrees() / (t1 - t0) / bias_v;
+            line += &format!(" {t0}-{t1} s {ramp:.3}");
+        }
+        println!("{line} deg/s per volt");
+    }
 }

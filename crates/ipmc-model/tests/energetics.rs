@@ -262,8 +262,8 @@ fn added_mass_shifts_the_first_clamped_mode() {
     }
 }
 
-/// The vehicle (or strip) in water with the seed's drag and the default internal damping,
-/// the model every catalog effect is added to below.
+/// The vehicle (or strip) in water with the seed's drag (the default fin has no internal
+/// damping since issue 11), the model every catalog effect is added to below.
 fn in_water(kind: ModelKind) -> ModelConfig {
     ModelConfig {
         kind,
@@ -335,6 +335,22 @@ fn base_model_dissipates_in_water() {
                 p <= 1e-7 * scale,
                 "{kind:?}: fluid and damping power {p:e} W"
             );
+        }
+        // The Kelvin-Voigt term a user with a measured loss factor switches on (off by
+        // default): alone, without the fluid, and with it, its power is never positive.
+        for medium in [Medium::Air, Medium::Water] {
+            let mut cfg = in_water(kind);
+            cfg.medium = Some(medium);
+            cfg.fin.internal_damping_s = 0.002;
+            let mut model = build(&cfg, &[]);
+            for _ in 0..32 {
+                let y = random_state(&model, &mut rng);
+                let (p, scale) = energy_rate(&mut model, &y);
+                assert!(
+                    p <= 1e-7 * scale,
+                    "{kind:?} in {medium:?}, eta/E = 0.002 s: power {p:e} W"
+                );
+            }
         }
         // Without drag and damping the balance closes: the energy rate is zero.
         let mut model = build(&conservative(kind), &[]);
