@@ -3,7 +3,7 @@
 //! ipmc fits one factor, `K_u x 0.0567` (`params::K_U_CALIBRATION`), to the three steady
 //! speeds at 2.5, 3.5 and 4 V (`vehicle_fidelity.rs` checks that fit). Everything here was
 //! not seen by the fit: eq 5.3's map at the other amplitudes of its 1-4.36 V range, the
-//! rise of eq 6.1 (63 % after 8.2 s, poles 5.76 and 2.13 s) and eq 6.2 (5.0 s), and the
+//! rise of eq 6.1 (63 % after 8.24 s, poles 5.76 and 2.135 s) and eq 6.2 (5.0 s), and the
 //! heading of eq 6.5. Each check prints the model, the seed and the misfit, and asserts the
 //! misfit measured when this file was written (docs/model.md, "Calibration"), so that a
 //! change of the physics that moves a check is seen; the bands are the misfit, not a claim
@@ -97,12 +97,13 @@ fn seed_speed(a: f64) -> f64 {
 
 #[test]
 fn eq_5_3_map_away_from_the_fitted_points() {
-    // (amplitude, measured misfit band of the model's speed against eq 5.3, relative).
+    // (amplitude, band of the model's speed against eq 5.3, relative): the misfit measured
+    // on the undamped default with K_u x 0.0567 (-72, -33, -6, +26 %) +- 5 points.
     for (a, band) in [
-        (1.0, (-0.80, -0.50)),
-        (2.0, (-0.40, -0.15)),
-        (3.0, (-0.12, 0.12)),
-        (4.36, (0.10, 0.35)),
+        (1.0, (-0.77, -0.67)),
+        (2.0, (-0.38, -0.28)),
+        (3.0, (-0.11, -0.01)),
+        (4.36, (0.21, 0.31)),
     ] {
         let (v, _) = speed_and_rise(a);
         let seed = seed_speed(a);
@@ -120,14 +121,54 @@ fn eq_5_3_map_away_from_the_fitted_points() {
     }
 }
 
+/// The seed's rise times used below, from its transfer functions: the time constants of
+/// `a2 s^2 + a1 s + 1` and the time the unit step response of `1/((t1 s + 1)(t2 s + 1))`
+/// reaches 63.2 % (bisection on the closed form).
+fn poles_and_t63(a2: f64, a1: f64) -> (f64, f64, f64) {
+    let d = (a1 * a1 - 4.0 * a2).sqrt();
+    let (t1, t2) = ((a1 + d) / 2.0, (a1 - d) / 2.0);
+    let step = |t: f64| 1.0 - (t1 * (-t / t1).exp() - t2 * (-t / t2).exp()) / (t1 - t2);
+    let (mut lo, mut hi) = (0.0, 100.0);
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if step(m) < 1.0 - (-1.0f64).exp() {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    (t1, t2, 0.5 * (lo + hi))
+}
+
+#[test]
+fn seed_rise_times_follow_from_eq_6_1_and_6_2() {
+    // Eq 6.1: 12.3 s^2 + 7.8955 s + 1, time constants 5.76 s and 2.14 s, 63 % after 8.24 s
+    // (the 8.2 s). Eq 6.2: 0.005 s^2 + 5.03 s + 1,
+    // one dominant time constant of 5.03 s (the other is 1 ms), 63 % after 5.0 s.
+    let (t1, t2, t63) = poles_and_t63(12.3, 7.8955);
+    assert!(
+        (t1 - 5.76).abs() < 0.005 && (t2 - 2.135).abs() < 0.005,
+        "{t1} {t2}"
+    );
+    assert!((t63 - 8.236).abs() < 0.001, "{t63}");
+    let (t1, t2, t63) = poles_and_t63(0.005, 5.03);
+    assert!((t1 - 5.029).abs() < 0.001 && t2 < 1.1e-3, "{t1} {t2}");
+    assert!((t63 - 5.03).abs() < 0.005, "{t63}");
+}
+
 #[test]
 fn rise_of_eq_6_1_and_6_2() {
-    // Eq 6.1 (2.5 V): 63 % after 8.23 s (poles 5.76 s and 2.13 s); eq 6.2 (3.5 V): 5.03 s.
-    for (a, seed_t63, band) in [(2.5, 8.23, (1.2, 2.0)), (3.5, 5.03, (1.6, 2.4))] {
+    // Eq 6.1 (2.5 V): 63 % after 8.24 s (poles 5.76 s and 2.14 s); eq 6.2 (3.5 V): 5.03 s.
+    // Measured ratios 1.65 and 2.01.
+    for (a, (a2, a1), band) in [
+        (2.5, (12.3, 7.8955), (1.5, 1.8)),
+        (3.5, (0.005, 5.03), (1.8, 2.2)),
+    ] {
+        let seed_t63 = poles_and_t63(a2, a1).2;
         let (_, t63) = speed_and_rise(a);
         let ratio = t63 / seed_t63;
         println!(
-            "rise check, A = {a} V: model t63 {t63:.1} s, seed {seed_t63} s, ratio {ratio:.2}"
+            "rise check, A = {a} V: model t63 {t63:.1} s, seed {seed_t63:.2} s, ratio {ratio:.2}"
         );
         assert!(
             ratio > band.0 && ratio < band.1,

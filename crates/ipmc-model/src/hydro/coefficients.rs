@@ -227,6 +227,44 @@ mod tests {
         assert!((c0.normal - 0.0035).abs() < 1e-12);
     }
 
+    /// Docs/model.md, eq 4.18: the resolved `C_L` peaks at 1.377 at 0.49 rad.
+    #[test]
+    fn resolved_lift_peaks_at_1_377_near_0_49_rad() {
+        let p = HydroParams::default();
+        let (cl, th) = (0..=9000)
+            .map(|k| (poly_eval(&p.cl_poly, k as f64 * 1e-4), k as f64 * 1e-4))
+            .fold(
+                (f64::NEG_INFINITY, 0.0),
+                |a, b| if b.0 > a.0 { b } else { a },
+            );
+        assert!((cl - 1.377).abs() < 5e-4, "{cl}");
+        assert!((th - 0.49).abs() < 0.005, "{th}");
+    }
+
+    /// Docs/model.md, eq 4.19: the printed rotation `C_n = -C_D sin + C_L cos` turns
+    /// negative at 0.45 rad with eq 4.18 as printed (its linear term read as `6.7958
+    /// theta`), at 0.64 rad with that term read literally as a constant, and at 0.80 rad
+    /// with the resolved `C_L`; the resolved rotation stays positive (test above).
+    #[test]
+    fn printed_eq_4_19_turns_the_normal_coefficient_negative() {
+        let p = HydroParams::default();
+        let printed_cl = [0.0035, 6.7958, -10.8746, -6.1386, -1.1744];
+        let literal_cl = [0.0035 + 6.7958, 0.0, -10.8746, -6.1386, -1.1744];
+        for (cl_poly, at_rad) in [
+            (&printed_cl[..], 0.45),
+            (&literal_cl[..], 0.64),
+            (&p.cl_poly[..], 0.80),
+        ] {
+            let printed_cn =
+                |th: f64| -poly_eval(&p.cd_poly, th) * th.sin() + poly_eval(cl_poly, th) * th.cos();
+            let first = (1..=9000)
+                .map(|k| k as f64 * 1e-4)
+                .find(|&th| printed_cn(th) < 0.0)
+                .unwrap();
+            assert!((first - at_rad).abs() < 0.005, "{cl_poly:?}: {first}");
+        }
+    }
+
     #[test]
     fn smooth_curves_stay_within_one_percent_of_the_sharp_ones() {
         let p = HydroParams::default();
