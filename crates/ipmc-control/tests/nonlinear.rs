@@ -434,8 +434,10 @@ fn varied_models() -> Vec<(String, ModelConfig)> {
     for damping_s in [0.0, 0.002] {
         for moment in [0.95, 1.0, 1.05] {
             for drag in [0.95, 1.0, 1.05] {
-                let mut model = ModelConfig::default();
-                model.moment_scale = moment;
+                let mut model = ModelConfig {
+                    moment_scale: moment,
+                    ..ModelConfig::default()
+                };
                 model.fin.internal_damping_s = damping_s;
                 for c in model.hydro.head_cd_poly.iter_mut() {
                     *c *= drag;
@@ -475,7 +477,7 @@ fn amplitude_cycle(rec: &ClosedLoopRecord, t0: f64, t1: f64) -> (f64, f64, f64) 
         lo = lo.min(a);
         hi = hi.max(a);
         n += 1;
-        if a < 0.01 || a > 3.99 {
+        if !(0.01..=3.99).contains(&a) {
             at += 1;
         }
     }
