@@ -231,9 +231,10 @@ fn decoupler_designed_from_the_identified_plant() {
     println!("{}", m.table());
     let (v, h) = means(&rec, 50.0, 60.0);
     println!("mean speed {:.3} mm/s, heading {h:.2} deg", v * 1e3);
-    // Measured (undamped default fin): speed 5.012 mm/s (0.2 %), no speed change on the heading step; the heading
-    // climbs slowly (4.9 degrees at 50-60 s) because the identified heading is nearly an
-    // integrator with a small gain and the bias is held at the 0.5 V limit of ch 6.3.
+    // Measured (undamped default fin): speed 5.012 mm/s (0.2 %), no speed change on the
+    // heading step; the heading climbs slowly (4.9 degrees at 50-60 s) because the
+    // identified heading is nearly an integrator with a small gain and the bias is held at
+    // the 0.5 V limit of ch 6.3.
     assert!((v - V_REF).abs() < 0.02 * V_REF, "speed {v}");
     assert!(m.speed_deviation_after_heading_steps_mps[0].1 < 0.05 * V_REF);
     assert!(h > 3.0 && h < 11.0, "heading {h}");
