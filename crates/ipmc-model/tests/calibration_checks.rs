@@ -3,7 +3,7 @@
 //! ipmc fits one factor, `K_u x 0.0567` (`params::K_U_CALIBRATION`), to the three steady
 //! speeds at 2.5, 3.5 and 4 V (`vehicle_fidelity.rs` checks that fit). Everything here was
 //! not seen by the fit: eq 5.3's map at the other amplitudes of its 1-4.36 V range, the
-//! rise of eq 6.1 (63 % after 8.2 s, poles 5.76 and 2.13 s) and eq 6.2 (5.0 s), and the
+//! rise of eq 6.1 (63 % after 8.24 s, poles 5.76 and 2.135 s) and eq 6.2 (5.0 s), and the
 //! heading of eq 6.5. Each check prints the model, the seed and the misfit, and asserts the
 //! misfit measured when this file was written (docs/model.md, "Calibration"), so that a
 //! change of the physics that moves a check is seen; the bands are the misfit, not a claim
@@ -97,12 +97,13 @@ fn seed_speed(a: f64) -> f64 {
 
 #[test]
 fn eq_5_3_map_away_from_the_fitted_points() {
-    // (amplitude, measured misfit band of the model's speed against eq 5.3, relative).
+    // (amplitude, band of the model's speed against eq 5.3, relative): the misfit measured
+    // on the undamped default with K_u x 0.0567 (-72, -33, -6, +26 %) +- 5 points.
     for (a, band) in [
-        (1.0, (-0.80, -0.50)),
-        (2.0, (-0.40, -0.15)),
-        (3.0, (-0.12, 0.12)),
-        (4.36, (0.10, 0.35)),
+        (1.0, (-0.77, -0.67)),
+        (2.0, (-0.38, -0.28)),
+        (3.0, (-0.11, -0.01)),
+        (4.36, (0.21, 0.31)),
     ] {
         let (v, _) = speed_and_rise(a);
         let seed = seed_speed(a);
@@ -120,14 +121,54 @@ fn eq_5_3_map_away_from_the_fitted_points() {
     }
 }
 
+/// The seed's rise times used below, from its transfer functions: the time constants of
+/// `a2 s^2 + a1 s + 1` and the time the unit step response of `1/((t1 s + 1)(t2 s + 1))`
+/// reaches 63.2 % (bisection on the closed form).
+fn poles_and_t63(a2: f64, a1: f64) -> (f64, f64, f64) {
+    let d = (a1 * a1 - 4.0 * a2).sqrt();
+    let (t1, t2) = ((a1 + d) / 2.0, (a1 - d) / 2.0);
+    let step = |t: f64| 1.0 - (t1 * (-t / t1).exp() - t2 * (-t / t2).exp()) / (t1 - t2);
+    let (mut lo, mut hi) = (0.0, 100.0);
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if step(m) < 1.0 - (-1.0f64).exp() {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    (t1, t2, 0.5 * (lo + hi))
+}
+
+#[test]
+fn seed_rise_times_follow_from_eq_6_1_and_6_2() {
+    // Eq 6.1: 12.3 s^2 + 7.8955 s + 1, time constants 5.76 s and 2.14 s, 63 % after 8.24 s
+    // (the issue's 8.2 s). Eq 6.2: 0.005 s^2 + 5.03 s + 1,
+    // one dominant time constant of 5.03 s (the other is 1 ms), 63 % after 5.0 s.
+    let (t1, t2, t63) = poles_and_t63(12.3, 7.8955);
+    assert!(
+        (t1 - 5.76).abs() < 0.005 && (t2 - 2.135).abs() < 0.005,
+        "{t1} {t2}"
+    );
+    assert!((t63 - 8.236).abs() < 0.001, "{t63}");
+    let (t1, t2, t63) = poles_and_t63(0.005, 5.03);
+    assert!((t1 - 5.029).abs() < 0.001 && t2 < 1.1e-3, "{t1} {t2}");
+    assert!((t63 - 5.03).abs() < 0.005, "{t63}");
+}
+
 #[test]
 fn rise_of_eq_6_1_and_6_2() {
-    // Eq 6.1 (2.5 V): 63 % after 8.23 s (poles 5.76 s and 2.13 s); eq 6.2 (3.5 V): 5.03 s.
-    for (a, seed_t63, band) in [(2.5, 8.23, (1.2, 2.0)), (3.5, 5.03, (1.6, 2.4))] {
+    // Eq 6.1 (2.5 V): 63 % after 8.24 s (poles 5.76 s and 2.14 s); eq 6.2 (3.5 V): 5.03 s.
+    // Measured ratios 1.65 and 2.01.
+    for (a, (a2, a1), band) in [
+        (2.5, (12.3, 7.8955), (1.5, 1.8)),
+        (3.5, (0.005, 5.03), (1.8, 2.2)),
+    ] {
+        let seed_t63 = poles_and_t63(a2, a1).2;
         let (_, t63) = speed_and_rise(a);
         let ratio = t63 / seed_t63;
         println!(
-            "rise check, A = {a} V: model t63 {t63:.1} s, seed {seed_t63} s, ratio {ratio:.2}"
+            "rise check, A = {a} V: model t63 {t63:.1} s, seed {seed_t63:.2} s, ratio {ratio:.2}"
         );
         assert!(
             ratio > band.0 && ratio < band.1,
@@ -151,7 +192,7 @@ fn heading_of_eq_6_5() {
                 segments: vec![seg(0.0, 0.0), seg(10.0, bias_v)],
                 limit_v: 5.0,
             },
-            30.0,
+            40.0,
         )
         .iter()
         .map(|s| s.heading_rad)
@@ -162,15 +203,18 @@ fn heading_of_eq_6_5() {
     let d = |k: usize| one[k] - base[k];
     // Eq 6.5's step response 10 s after the step: 0.375 rad per volt.
     let at_20 = d(200);
-    // The slow ramp after the quick turn, deg/s per volt, from 20 s to 30 s.
-    let ramp = (d(300) - d(200)).to_degrees() / 10.0;
+    // The steady ramp after the quick turn, deg/s per volt, from 20 s to 30 s after the
+    // step (`heading_ramp_by_window`: it rises through 0.13 over 10-20 s and is 0.167 from
+    // 30 s on; eq 6.5 itself settles, 0.009 over 20-30 s).
+    let ramp = (d(400) - d(300)).to_degrees() / 10.0;
     println!(
         "eq 6.5 check, 1 V: {at_20:.3} rad 10 s after the step (eq 6.5: 0.375), ratio {:.2}; \
-         ramp {ramp:.3} deg/s per volt",
+         ramp {ramp:.3} deg/s per volt 20-30 s after the step",
         at_20 / 0.375
     );
-    assert!((0.45..0.70).contains(&(at_20 / 0.375)), "{at_20}");
-    assert!((0.10..0.25).contains(&ramp), "{ramp}");
+    // Measured 0.210 rad (ratio 0.56) and 0.162 deg/s per volt.
+    assert!((0.50..0.62).contains(&(at_20 / 0.375)), "{at_20}");
+    assert!((0.15..0.18).contains(&ramp), "{ramp}");
 }
 
 /// The `head_drag_law` entry with `fraction: 1` (a speed-independent `C_dh` of 0.097, eq
@@ -212,4 +256,57 @@ fn head_drag_law_flattens_the_speed_map() {
     println!("speed ratio 4 V / 2.5 V: eq 4.20 {r_base:.2}, constant {r_const:.2}, seed 1.78");
     // Measured 1.96 against 2.63 (1.95 against 2.61 with the former fin damping).
     assert!(r_const > 1.85 && r_const < 2.05 && r_base > 2.5);
+}
+
+/// The heading's ramp after a bias step, per volt, over several windows and two biases:
+/// which definition gives which number (docs/model.md, "Remaining misfit", the heading).
+/// A = 3 V, the bias stepped at 10 s, 70 s runs, the heading against the unbiased run.
+/// `cargo test --release -p ipmc-model --test calibration_checks -- --ignored --nocapture ramp`.
+#[test]
+#[ignore]
+fn heading_ramp_by_window() {
+    let heading = |bias_v: f64| -> Vec<f64> {
+        let seg = |t_s, bias_v| ScheduleSegment {
+            t_s,
+            amplitude_v: 3.0,
+            bias_v,
+            frequency_hz: 2.0,
+        };
+        run(
+            InputConfig::Schedule {
+                segments: vec![seg(0.0, 0.0), seg(10.0, bias_v)],
+                limit_v: 5.0,
+            },
+            70.0,
+        )
+        .iter()
+        .map(|s| s.heading_rad)
+        .collect()
+    };
+    let base = heading(0.0);
+    for bias_v in [0.5, 1.0] {
+        let h = heading(bias_v);
+        // 1 s means (a stroke-average of two strokes) at `t` s after the step.
+        let mean_at = |t: f64| {
+            let k = ((10.0 + t) * 10.0).round() as usize;
+            (k - 5..k + 5).map(|i| h[i] - base[i]).sum::<f64>() / 10.0
+        };
+        let mut line = format!(
+            "bias {bias_v} V: heading at 10 s {:.3} rad/V;",
+            mean_at(10.0) / bias_v
+        );
+        for (t0, t1) in [
+            (2.0, 10.0),
+            (5.0, 15.0),
+            (10.0, 20.0),
+            (20.0, 30.0),
+            (30.0, 50.0),
+            (10.0, 50.0),
+            (50.0, 59.0),
+        ] {
+            let ramp = (mean_at(t1) - mean_at(t0)).to_degrees() / (t1 - t0) / bias_v;
+            line += &format!(" {t0}-{t1} s {ramp:.3}");
+        }
+        println!("{line} deg/s per volt");
+    }
 }
