@@ -38,9 +38,10 @@ mod world;
 pub use error::PlanError;
 pub use geometry::{convex_decomposition, triangulate, unit, wrap_angle, Aabb, Vec2};
 pub use map::{
-    Fallback, FinEnvelope, HeadLead, HeadLeadConfig, LatticeConfig, LeadState, MapConfig, Obstacle,
-    ObstacleConfig, PlannerConfig, Pose, PoseConfig, Problem, TimingConfig, TurnLimitPoint,
-    TurnLimits, TurnLimitsConfig, Vehicle, VehicleConfig, Workspace, WorkspaceConfig, YawRange,
+    Fallback, FinEnvelope, HeadLead, HeadLeadConfig, Hold, HoldConfig, LatticeConfig, LeadState,
+    MapConfig, Obstacle, ObstacleConfig, PlannerConfig, Pose, PoseConfig, Problem, TimingConfig,
+    TurnLimitPoint, TurnLimits, TurnLimitsConfig, Vehicle, VehicleConfig, Workspace,
+    WorkspaceConfig, YawRange,
 };
 pub use path::{Infeasibility, Path, PathSample, PlannerKind};
 pub use planner::{plan, plan_map, PlanReport};

@@ -8,7 +8,11 @@
 //! `T_c = lead / creep` at the planned speed; the offset `psi - psi_n` is what the bias
 //! has to hold, so it must stay within the usable lead at that speed. Speeds and times
 //! depend on each other, so the schedule is iterated (the offset only grows when the speed
-//! drops, because `T_c` grows, so a few rounds settle it).
+//! drops, because `T_c` grows, so a few rounds settle it). With the hold rule of
+//! [`crate::HoldConfig`] an offset beyond the steady hold may only be held for a while:
+//! the lead it needs grows with the time it has been held, so a long hold slows the
+//! schedule to where a bias buys more, or is refused with how long it was held. The final
+//! speeds and offsets are checked once more against both limits.
 
 use crate::error::PlanError;
 use crate::geometry::unwrap_angles;
@@ -50,6 +54,99 @@ fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     let (x0, x1) = (xs[k - 1], xs[k]);
     let f = if x1 > x0 { (x - x0) / (x1 - x0) } else { 1.0 };
     ys[k - 1] + f * (ys[k] - ys[k - 1])
+}
+
+/// The planned heading's offset from the modelled bias-free heading along a schedule,
+/// and how long it has been beyond the steady hold at each sample.
+struct Offsets {
+    /// Offset, rad.
+    offset: Vec<f64>,
+    /// Time the offset has been beyond the steady hold without a break, s.
+    above_s: Vec<f64>,
+    /// Sample where that stretch began.
+    above_from: Vec<usize>,
+}
+
+impl Offsets {
+    /// The bias-free heading `psi_n` follows the planned heading `psi` with the catch-up
+    /// time constant at each speed.
+    fn along(psi: &[f64], t: &[f64], v: &[f64], limits: &TurnLimits) -> Self {
+        let n = psi.len();
+        let steady = limits.hold.map(|h| h.steady_rad);
+        let mut o = Offsets {
+            offset: vec![0.0; n],
+            above_s: vec![0.0; n],
+            above_from: (0..n).collect(),
+        };
+        let mut psi_n = psi[0];
+        for i in 1..n {
+            let dt = t[i] - t[i - 1];
+            let (_, tc) = limits.lead_at(v[i]);
+            let a = if tc.is_finite() {
+                (-dt / tc).exp()
+            } else {
+                1.0
+            };
+            psi_n = psi[i - 1] + (psi_n - psi[i - 1]) * a;
+            o.offset[i] = psi[i] - psi_n;
+            if steady.is_some_and(|h| o.offset[i].abs() > h && o.offset[i - 1].abs() > h) {
+                o.above_s[i] = o.above_s[i - 1] + dt;
+                o.above_from[i] = o.above_from[i - 1];
+            }
+        }
+        o
+    }
+}
+
+/// Why sample `i` cannot be flown: a turn tighter than the envelope, a held offset
+/// beyond what a bias buys, or one held longer than the vehicle holds it.
+fn refusal(
+    path: &Path,
+    s: &[f64],
+    kappa: &[f64],
+    off: &Offsets,
+    i: usize,
+    limits: &TurnLimits,
+    speed_mps: Option<f64>,
+) -> PlanError {
+    let p = path.samples[i].pose;
+    let (kmax, lmax) = limits.extremes();
+    let o = off.offset[i].abs();
+    let why = if kappa[i] > kmax {
+        format!(
+            "the path turns on a radius of {:.3} m, tighter than the {:.3} m the envelope allows even at the slowest speed",
+            1.0 / kappa[i].max(1e-12),
+            1.0 / kmax.max(1e-12)
+        )
+    } else if let Some(h) = limits.hold.filter(|h| o > h.steady_rad && o <= lmax) {
+        let from = off.above_from[i];
+        let at = speed_mps.map_or(String::new(), |v| format!(" at {:.2} mm/s", v * 1e3));
+        format!(
+            "the path holds the course {:.1} deg from where the bias-free heading has crept to for {:.0} s ({:.3} m{at}); this vehicle holds at most {:.1} deg for good (the course lead a bias buys at the {:.1} V amplitude left at the bias limit) and more only for a while: {:.1} deg for {:.1} s at most (the largest usable lead, {:.0} deg, decays toward {:.1} deg with a time constant of {:.1} s)",
+            o.to_degrees(),
+            off.above_s[i],
+            s[i] - s[from],
+            h.steady_rad.to_degrees(),
+            h.amplitude_v,
+            o.to_degrees(),
+            h.time_allowed_s(o, lmax),
+            lmax.to_degrees(),
+            h.steady_rad.to_degrees(),
+            h.settle_s
+        )
+    } else {
+        format!(
+            "the path holds the course {:.0} deg away from where the bias-free heading has crept to, more than the {:.0} deg the largest usable bias buys",
+            o.to_degrees(),
+            lmax.to_degrees()
+        )
+    };
+    PlanError::NoPath {
+        reason: format!(
+            "infeasible for this vehicle at ({:.3}, {:.3}) m, {:.3} m along the path: {why}",
+            p.x_m, p.y_m, s[i]
+        ),
+    }
 }
 
 impl SpeedSchedule {
@@ -160,65 +257,53 @@ impl SpeedSchedule {
             .collect();
         let tt = timing.time_span_s;
         let ramp = timing.ramp_duration_s();
-        let mut offset: Vec<f64> = vec![0.0; n];
+        let mut off = Offsets {
+            offset: vec![0.0; n],
+            above_s: vec![0.0; n],
+            above_from: (0..n).collect(),
+        };
         let mut caps = vec![v_hi; n];
         let mut sched = None;
-        for _round in 0..6 {
+        for _round in 0..8 {
             for i in 0..n {
-                caps[i] = match limits.speed_for(kappa[i], offset[i].abs()) {
+                let o = off.offset[i].abs();
+                let needed = limits
+                    .hold
+                    .map_or(o, |h| h.lead_needed_rad(o, off.above_s[i]));
+                caps[i] = match limits.speed_for(kappa[i], needed) {
                     Some(v) => v.clamp(v_lo, v_hi),
-                    None => {
-                        let p = path.samples[i].pose;
-                        let (kmax, lmax) = limits.extremes();
-                        let why = if kappa[i] > kmax {
-                            format!(
-                                "the path turns on a radius of {:.3} m, tighter than the {:.3} m the envelope allows even at the slowest speed",
-                                1.0 / kappa[i].max(1e-12),
-                                1.0 / kmax.max(1e-12)
-                            )
-                        } else {
-                            format!(
-                                "the path holds the course {:.0} deg away from where the bias-free heading has crept to, more than the {:.0} deg the largest usable bias buys",
-                                offset[i].abs().to_degrees(),
-                                lmax.to_degrees()
-                            )
-                        };
-                        return Err(PlanError::NoPath {
-                            reason: format!(
-                                "infeasible for this vehicle at ({:.3}, {:.3}) m, {:.3} m along the path: {why}",
-                                p.x_m, p.y_m, s[i]
-                            ),
-                        });
-                    }
+                    None => return Err(refusal(path, &s, &kappa, &off, i, limits, None)),
                 };
             }
             let sc = Self::fit_span(&s, &caps, v_lo, v_hi, tt, ramp);
-            // The bias-free heading along the new times.
-            let (t, v) = (&sc.0, &sc.1);
-            let mut psi_n = psi[0];
-            offset[0] = 0.0;
-            for i in 1..n {
-                let dt = t[i] - t[i - 1];
-                let (_, tc) = limits.lead_at(v[i]);
-                let a = if tc.is_finite() {
-                    (-dt / tc).exp()
-                } else {
-                    1.0
-                };
-                psi_n = psi[i - 1] + (psi_n - psi[i - 1]) * a;
-                offset[i] = psi[i] - psi_n;
-            }
             let done =
                 sched
                     .as_ref()
                     .is_some_and(|old: &(Vec<f64>, Vec<f64>, f64, Option<String>)| {
-                        old.1.iter().zip(v).all(|(a, b)| (a - b).abs() <= 1e-9)
+                        old.1.iter().zip(&sc.1).all(|(a, b)| (a - b).abs() <= 1e-9)
                     });
+            off = Offsets::along(&psi, &sc.0, &sc.1, limits);
             sched = Some(sc);
             if done {
                 break;
             }
         }
+        // Verification: the offsets along the final times are within what the vehicle
+        // holds at the final speeds (the rounds may stop before the speeds settle).
+        {
+            let (_, v, _, _) = sched.as_ref().expect("at least one round");
+            for i in 0..n {
+                let (lead, _) = limits.lead_at(v[i]);
+                let o = off.offset[i].abs();
+                let allowed = limits
+                    .hold
+                    .map_or(lead, |h| h.allowed_rad(lead, off.above_s[i]));
+                if o > allowed + 1e-9 {
+                    return Err(refusal(path, &s, &kappa, &off, i, limits, Some(v[i])));
+                }
+            }
+        }
+        let offset = off.offset;
         let (t, v, cruise, stretched) = sched.expect("at least one round");
         Ok(SpeedSchedule {
             s_m: s,

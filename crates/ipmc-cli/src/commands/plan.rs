@@ -16,7 +16,7 @@ mod report;
 mod svg;
 mod track;
 
-use limits::{head_lead, tail_first_note, turn_limits};
+use limits::{amplitude_reserve_v, head_lead, hold, tail_first_note, turn_limits};
 use report::{bench, located, print_report, print_schedule, write_csv};
 
 use std::path::{Path, PathBuf};
@@ -261,6 +261,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         super::envelope::print_summary(&vehicle_sc, &loaded);
         let mut limits = turn_limits(&vehicle_sc.name(), &loaded.envelope);
         limits.head_lead = head_lead(&map, &loaded.envelope);
+        let reserve_v = amplitude_reserve_v(scenario.as_ref().unwrap_or(&vehicle_sc));
+        limits.hold = hold(&loaded.envelope, reserve_v, limits.head_lead.as_ref());
         map.vehicle.turn_limits = Some(limits);
         tail_first = tail_first_note(&loaded.envelope);
     }

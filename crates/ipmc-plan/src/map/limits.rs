@@ -56,6 +56,11 @@ pub struct TurnLimitsConfig {
     /// the tangent (docs/planning.md). Default: none (the body along the tangent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub head_lead: Option<super::head_lead::HeadLeadConfig>,
+    /// How long the closed loop holds a course offset beyond the steady hold (the
+    /// course lead at the amplitude left at the bias limit; docs/planning.md). Default:
+    /// none (a bias step's lead is held for any length of time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold: Option<super::hold::HoldConfig>,
 }
 
 fn default_use() -> f64 {
@@ -78,6 +83,8 @@ pub struct TurnLimits {
     pub source: Option<String>,
     /// The head's lead over its course, when known.
     pub head_lead: Option<super::head_lead::HeadLead>,
+    /// How long an offset beyond the steady hold may be held, when known.
+    pub hold: Option<super::hold::Hold>,
 }
 
 impl TurnLimitsConfig {
@@ -143,7 +150,9 @@ impl TurnLimitsConfig {
             })
             .collect();
         let head_lead = self.head_lead.as_ref().map(|h| h.validate()).transpose()?;
+        let hold = self.hold.as_ref().map(|h| h.validate()).transpose()?;
         Ok(TurnLimits {
+            hold,
             points,
             speed_min_mps: lo,
             speed_max_mps: hi,
@@ -228,6 +237,7 @@ mod tests {
             use_fraction: 0.5,
             lead_use_fraction: 0.5,
             head_lead: None,
+            hold: None,
         }
     }
 

@@ -4,7 +4,7 @@
 //! when the vehicle swims tail first.
 
 use ipmc_control::envelope::{Envelope, TurnMeasure};
-use ipmc_plan::{HeadLeadConfig, MapConfig, TurnLimitPoint, TurnLimitsConfig};
+use ipmc_plan::{HeadLeadConfig, HoldConfig, MapConfig, TurnLimitPoint, TurnLimitsConfig};
 
 /// The envelope's frontier as the planner's numbers.
 pub(super) fn turn_limits(vehicle: &str, e: &Envelope) -> TurnLimitsConfig {
@@ -28,7 +28,45 @@ pub(super) fn turn_limits(vehicle: &str, e: &Envelope) -> TurnLimitsConfig {
         use_fraction: 0.7,
         lead_use_fraction: 1.0,
         head_lead: None,
+        hold: None,
     }
+}
+
+/// The hold rule from the envelope (docs/planning.md): the steady hold is the largest
+/// established course lead at the amplitude the controller leaves at its bias limit (its
+/// amplitude reserve, raised to the grid's smallest amplitude: the envelope measures no
+/// lower one); the allowance above it settles with the head lead's slip time (steady
+/// sideslip over steady yaw rate at cruise). `None` without a slip time.
+pub(super) fn hold(
+    e: &Envelope,
+    reserve_v: f64,
+    head_lead: Option<&HeadLeadConfig>,
+) -> Option<HoldConfig> {
+    let settle_s = head_lead?.slip_time_s;
+    let amps: Vec<f64> = e.points.iter().map(|p| p.turn.amplitude_v).collect();
+    let amplitude_v = amps
+        .iter()
+        .copied()
+        .filter(|a| *a >= reserve_v - 1e-9)
+        .reduce(f64::min)
+        .or_else(|| amps.iter().copied().reduce(f64::max))?;
+    let steady_rad = e
+        .points
+        .iter()
+        .map(|p| p.turn)
+        .filter(|t| {
+            t.amplitude_v == amplitude_v
+                && t.bias_v != 0.0
+                && t.lead_time_s.is_some()
+                && t.sideslip_rad.abs() < 0.3
+        })
+        .map(|t| t.course_lead_rad().abs())
+        .fold(0.0, f64::max);
+    (settle_s > 0.0).then_some(HoldConfig {
+        steady_rad,
+        amplitude_v,
+        settle_s,
+    })
 }
 
 /// The head's lead over its course from the envelope, at the map's straight-line cruise
@@ -122,4 +160,17 @@ pub(super) fn tail_first_note(e: &Envelope) -> Option<String> {
         "why: this vehicle swims tail first {which} (swimming straight, its stroke-averaged course is {lo:.0}-{hi:.0} deg from the heading, up to {:.2} mm/s), so a bias that turns its head does not turn its course the way a head-first swimmer's would; this is the seed's resistive fin model, not the planner (docs/model.md \"Thrust of a resistive fin\")",
         fastest.speed_mps * 1e3
     ))
+}
+
+/// The amplitude the tracking controller keeps from the bias at its limit, V: the `pi`
+/// and `proportional` laws' `amplitude_reserve_v` (the default controller is the ch 7 `pi`
+/// law, 1 V); 0 for the laws without one (the bias may then take the whole peak).
+pub(super) fn amplitude_reserve_v(sc: &crate::scenario::Scenario) -> f64 {
+    use ipmc_control::ControllerConfig as C;
+    match &sc.file.controller {
+        None => ipmc_control::speed_yaw::PiConfig::default().amplitude_reserve_v,
+        Some(C::Pi(c)) => c.amplitude_reserve_v,
+        Some(C::Proportional(c)) => c.amplitude_reserve_v,
+        Some(_) => 0.0,
+    }
 }
