@@ -104,6 +104,81 @@ impl Hold {
     }
 }
 
+/// The hold rule in path-length units, for the searches. A search does not know the
+/// speeds yet, so a held offset passes when some frontier speed flies it: at speed `v`
+/// with lead `L(v)` an offset `o` above the steady hold lasts
+/// `v settle_s ln((L(v) - steady) / (o - steady))` metres (the schedule, which knows the
+/// speeds, checks it again).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldModel {
+    /// Offset held for any length of time, rad.
+    pub steady_rad: f64,
+    /// The usable lead at each frontier speed: `(speed m/s, lead rad)`.
+    pub leads: Vec<(f64, f64)>,
+    /// Distance over which the bias-free heading catches up with a held heading, m
+    /// (the map's cruise x the catch-up time constant `lead / creep` there).
+    pub catch_up_m: f64,
+    /// Time constant of the allowance above the steady hold, s.
+    pub settle_s: f64,
+}
+
+impl HeldModel {
+    /// Whether an offset `offset_rad` held `above_m` beyond the steady hold is flyable at
+    /// some frontier speed.
+    pub fn allows(&self, offset_rad: f64, above_m: f64) -> bool {
+        let o = offset_rad.abs();
+        if o <= self.steady_rad + 1e-12 {
+            return self.leads.iter().any(|(_, l)| *l + 1e-9 >= o);
+        }
+        self.leads.iter().any(|&(v, l)| {
+            l + 1e-9 >= o
+                && above_m
+                    <= v * self.settle_s
+                        * ((l - self.steady_rad) / (o - self.steady_rad)).max(1.0).ln()
+                        + 1e-12
+        })
+    }
+}
+
+/// The offset from the bias-free heading at a point of a search, and how far it has
+/// been beyond the steady hold.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HeldState {
+    /// Planned heading minus the modelled bias-free heading, rad.
+    pub offset_rad: f64,
+    /// Distance beyond the steady hold without a break, m.
+    pub above_m: f64,
+}
+
+/// The state after a piece of `ds_m` that turns the heading by `dpsi_rad` (the same
+/// first-order catch-up as the schedule: `o' = o exp(-ds / catch_up) + dpsi`), or `None`
+/// when no speed holds the offset that long. Without a model every piece passes.
+pub fn advance_held(
+    model: Option<&HeldModel>,
+    st: &HeldState,
+    dpsi_rad: f64,
+    ds_m: f64,
+) -> Option<HeldState> {
+    let Some(m) = model else {
+        return Some(*st);
+    };
+    let a = if m.catch_up_m.is_finite() {
+        (-ds_m / m.catch_up_m).exp()
+    } else {
+        1.0
+    };
+    let o = st.offset_rad * a + dpsi_rad;
+    let above_m = if o.abs() > m.steady_rad && st.offset_rad.abs() > m.steady_rad {
+        st.above_m + ds_m
+    } else {
+        0.0
+    };
+    m.allows(o, above_m).then_some(HeldState {
+        offset_rad: o,
+        above_m,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,5 +212,35 @@ mod tests {
         }
         .validate()
         .is_err());
+    }
+
+    #[test]
+    fn a_search_drops_the_piece_that_holds_an_offset_too_long() {
+        // One speed, 10 mm/s x 5 s: the allowance decays over 50 mm.
+        let m = HeldModel {
+            steady_rad: 0.3,
+            leads: vec![(0.01, 0.5)],
+            catch_up_m: f64::INFINITY,
+            settle_s: 5.0,
+        };
+        // A turn to 0.4 rad is allowed at once; held, the allowance decays to 0.3 + 0.2
+        // exp(-d / 0.05), below 0.4 after 0.05 ln 2 = 34.7 mm.
+        let mut st = advance_held(Some(&m), &HeldState::default(), 0.4, 0.005).unwrap();
+        let mut held_m = 0.0;
+        while let Some(next) = advance_held(Some(&m), &st, 0.0, 0.005) {
+            st = next;
+            held_m += 0.005;
+            assert!(held_m < 1.0, "never refused");
+        }
+        assert!((held_m - 0.030).abs() < 1e-9, "{held_m}");
+        // Beyond the lead at once: refused; below the steady hold: never.
+        assert!(advance_held(Some(&m), &HeldState::default(), 0.6, 0.005).is_none());
+        let low = advance_held(Some(&m), &HeldState::default(), 0.25, 0.005).unwrap();
+        assert_eq!(
+            advance_held(Some(&m), &low, 0.0, 10.0).unwrap().above_m,
+            0.0
+        );
+        // No model, no limit.
+        assert!(advance_held(None, &HeldState::default(), 3.0, 0.005).is_some());
     }
 }

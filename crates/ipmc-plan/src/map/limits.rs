@@ -85,6 +85,9 @@ pub struct TurnLimits {
     pub head_lead: Option<super::head_lead::HeadLead>,
     /// How long an offset beyond the steady hold may be held, when known.
     pub hold: Option<super::hold::Hold>,
+    /// The same in path-length units at the map's cruise (`head_lead.speed_mps`), for
+    /// the searches; `None` without a hold rule or a cruise.
+    pub held: Option<super::hold::HeldModel>,
 }
 
 impl TurnLimitsConfig {
@@ -151,14 +154,31 @@ impl TurnLimitsConfig {
             .collect();
         let head_lead = self.head_lead.as_ref().map(|h| h.validate()).transpose()?;
         let hold = self.hold.as_ref().map(|h| h.validate()).transpose()?;
-        Ok(TurnLimits {
+        let mut limits = TurnLimits {
             hold,
+            held: None,
             points,
             speed_min_mps: lo,
             speed_max_mps: hi,
             source: self.source.clone(),
             head_lead,
-        })
+        };
+        if let (Some(h), Some(c)) = (hold, self.head_lead.as_ref()) {
+            let v = c.speed_mps;
+            let (_, tc) = limits.lead_at(v);
+            let leads = limits
+                .points
+                .iter()
+                .map(|p| (p.speed_mps, limits.lead_at(p.speed_mps).0))
+                .collect();
+            limits.held = Some(super::hold::HeldModel {
+                steady_rad: h.steady_rad,
+                leads,
+                catch_up_m: v * tc,
+                settle_s: h.settle_s,
+            });
+        }
+        Ok(limits)
     }
 }
 

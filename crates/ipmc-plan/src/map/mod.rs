@@ -15,6 +15,6 @@ pub use config::{
     TimingConfig, VehicleConfig, WorkspaceConfig,
 };
 pub use head_lead::{advance_lead, yaw_range, HeadLead, HeadLeadConfig, LeadState, YawRange};
-pub use hold::{Hold, HoldConfig};
+pub use hold::{advance_held, HeldModel, HeldState, Hold, HoldConfig};
 pub use limits::{TurnLimitPoint, TurnLimits, TurnLimitsConfig};
 pub use types::{Obstacle, Pose, Problem, Vehicle, Workspace};

@@ -19,7 +19,9 @@ use std::f64::consts::TAU;
 
 use super::objective::{far_objective, near_objective, Candidate, Target, Weights};
 use crate::geometry::{unit, wrap_angle};
-use crate::map::{advance_lead, yaw_range, LeadState, PlannerConfig, Pose};
+use crate::map::{
+    advance_held, advance_lead, yaw_range, HeldState, LeadState, PlannerConfig, Pose,
+};
 use crate::path::{Path, PathSample, PlannerKind};
 use crate::world::World;
 
@@ -59,7 +61,7 @@ impl GreedyOutcome {
                 e.to_degrees()
             ),
             GreedyOutcome::Blocked(k) => format!(
-                "blocked at step {k}: every heading within the turning limit collides or runs into an obstacle it cannot turn away from (dead end)"
+                "blocked at step {k}: every heading within the turning limit collides, runs into an obstacle it cannot turn away from (dead end) or holds the course offset longer than the vehicle can"
             ),
             GreedyOutcome::NoProgress {
                 window,
@@ -168,6 +170,7 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
     let mut pose = prob.start;
     let model = world.head_lead();
     let mut lead = LeadState::default();
+    let mut held = HeldState::default();
     let mut samples = vec![PathSample { pose, s_m: 0.0 }];
     let mut best_d = (pose.com() - goal).length();
     let mut since_best = 0usize;
@@ -230,7 +233,13 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
                 }
                 continue;
             }
-            let k_step = wrap_angle(cand.heading_rad - pose.heading_rad) / dr;
+            let dpsi = wrap_angle(cand.heading_rad - pose.heading_rad);
+            // A step that holds the course offset longer than the vehicle can is not
+            // admissible (the hold rule, docs/planning.md).
+            let Some(held_after) = advance_held(world.held(), &held, dpsi, dr) else {
+                continue;
+            };
+            let k_step = dpsi / dr;
             let yaw = yaw_range(model, &lead, k_step);
             if world.step_hit_yaw(&pose, cand, dr, yaw).is_some() {
                 continue;
@@ -247,10 +256,10 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
                     continue;
                 }
             }
-            chosen = Some((*cand, lead_after));
+            chosen = Some((*cand, lead_after, held_after));
             break;
         }
-        let Some((next, next_lead)) = chosen else {
+        let Some((next, next_lead, next_held)) = chosen else {
             if d <= cfg.goal_tolerance_m {
                 return arrived(samples, step);
             }
@@ -258,6 +267,7 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
         };
         pose = next;
         lead = next_lead;
+        held = next_held;
         let s = samples.last().map_or(0.0, |p| p.s_m) + dr;
         samples.push(PathSample { pose, s_m: s });
         let d_new = (pose.com() - goal).length();

@@ -15,7 +15,9 @@ use std::collections::{BinaryHeap, HashMap, HashSet};
 use super::dubins::dubins_paths;
 use super::greedy::advance_arc;
 use crate::geometry::{wrap_two_pi, Vec2};
-use crate::map::{advance_lead, yaw_range, LatticeConfig, LeadState, Pose};
+use crate::map::{
+    advance_held, advance_lead, yaw_range, HeldState, LatticeConfig, LeadState, Pose,
+};
 use crate::path::{Path, PathSample, PlannerKind};
 use crate::world::{SweptStep, World};
 
@@ -60,6 +62,9 @@ struct Node {
     /// The head's lead over its course at this node (carried along, not part of the
     /// lattice key).
     lead: LeadState,
+    /// The course's offset from the bias-free heading and how far it has been held
+    /// beyond the steady hold (carried along like the lead).
+    held: HeldState,
 }
 
 #[derive(PartialEq)]
@@ -231,6 +236,7 @@ pub fn hybrid_astar(
         parent: None,
         kappa: 0.0,
         lead: LeadState::default(),
+        held: HeldState::default(),
     }];
     let mut best_g: HashMap<(i64, i64, i64), f64> = HashMap::new();
     let mut closed: HashSet<(i64, i64, i64)> = HashSet::new();
@@ -256,11 +262,16 @@ pub fn hybrid_astar(
         // Analytic shot: often when close, now and then when far.
         let to_goal = (node.pose.com() - goal.com()).length();
         if to_goal < 6.0 * rho || expanded % 10 == 1 {
-            if let Some(shot) = dubins_shot(world, &node.pose, &node.lead, &goal, rho, step_m) {
+            if let Some(shot) = dubins_shot(world, &node, &goal, rho, step_m) {
                 return Ok(assemble(&nodes, idx, shot, sub, ds));
             }
         }
         for &kappa in &curvatures {
+            // A piece that holds the course offset longer than the vehicle can is not
+            // an edge (the cheap test first).
+            let Some(held) = advance_held(world.held(), &node.held, kappa * len, len) else {
+                continue;
+            };
             let end = (0..sub).fold(node.pose, |p, _| advance_arc(&p, kappa, ds));
             if !primitive_free(world, &node.pose, &end, &node.lead, kappa, sub, ds) {
                 continue;
@@ -293,6 +304,7 @@ pub fn hybrid_astar(
                 parent: Some(idx),
                 kappa,
                 lead: advance_lead(world.head_lead(), &node.lead, kappa, len),
+                held,
             });
             open.push(Open {
                 f: g + h,
@@ -355,18 +367,19 @@ fn primitive_free(
 /// finer, as poses after `from`.
 fn dubins_shot(
     world: &World,
-    from: &Pose,
-    lead: &LeadState,
+    node: &Node,
     goal: &Pose,
     rho: f64,
     step_m: f64,
 ) -> Option<Vec<(Pose, f64)>> {
+    let from = &node.pose;
     for path in dubins_paths(from, goal, rho).into_iter().take(3) {
         let total = path.length_m();
         let n = (total / step_m).ceil().max(1.0) as usize;
         let ds = total / n as f64;
         let mut prev = *from;
-        let mut st = *lead;
+        let mut st = node.lead;
+        let mut held = node.held;
         let model = world.head_lead();
         let mut out = Vec::with_capacity(n);
         let mut ok = true;
@@ -377,7 +390,15 @@ fn dubins_shot(
                 path.pose_at(from, k as f64 * ds)
             };
             // The curvature as the verification sees it: heading change over arc length.
-            let k = crate::geometry::wrap_angle(p.heading_rad - prev.heading_rad) / ds;
+            let dpsi = crate::geometry::wrap_angle(p.heading_rad - prev.heading_rad);
+            let k = dpsi / ds;
+            match advance_held(world.held(), &held, dpsi, ds) {
+                Some(h) => held = h,
+                None => {
+                    ok = false;
+                    break;
+                }
+            }
             if world
                 .step_hit_yaw(&prev, &p, ds, yaw_range(model, &st, k))
                 .is_some()

@@ -71,6 +71,15 @@ impl World {
             .and_then(|t| t.head_lead.as_ref())
     }
 
+    /// The hold rule in path-length units, when the envelope gives one: the searches
+    /// drop the pieces that hold a course offset longer than the vehicle can.
+    pub fn held(&self) -> Option<&crate::map::HeldModel> {
+        self.problem
+            .turn_limits
+            .as_ref()
+            .and_then(|t| t.held.as_ref())
+    }
+
     /// The yaw range of every step of `path` (the lead entering it and the step's own),
     /// and the range at every sample (that of the step ending there; the start's with
     /// no lead but the wobble).
