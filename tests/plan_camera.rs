@@ -3,9 +3,10 @@
 //! report says how far the vehicle got and why. Measured on the narrow-gap map with the
 //! embedded tethered vehicle: with the ch 7 PI gains (K_phi = 50 V/rad, tuned on the
 //! 20 Hz true heading) the camera's 0.33 s latency plus the 1 s frame mean puts the
-//! heading loop into a limit cycle (bias at +/-5 V, 0.31 m short of the goal); with
-//! K_phi = 12 V/rad (one trial, on this map) it reaches the goal, though the body grazes
-//! the wall above the gap. Neither is a validation: they show what the camera changes.
+//! heading loop into a limit cycle (0.40 m short of the goal; fin damping off, K_u x
+//! 0.0567, the hold rule's path); with K_phi = 12 V/rad (one trial, on this map) it
+//! reaches the goal (3.2 mm, +1.3 deg), though the body grazes the wall below the gap.
+//! Neither is a validation: they show what the camera changes.
 
 use crate::util::{ipmc, repo_root, run, temp_dir};
 
@@ -48,7 +49,7 @@ fn camera_in_the_loop_reports_how_far_it_got_and_why() {
     )
     .unwrap();
     let out = plan_with_camera(Some(&soft));
-    // Measured: 0.5 mm and -4.4 deg from the goal at t = 338 s.
+    // Measured: 3.2 mm and +1.3 deg from the goal at t = 297 s.
     assert!(
         out.contains("goal:          reached the goal line") && out.contains("; within (2 cm"),
         "{out}"

@@ -127,7 +127,8 @@ fn describe(map: &str, vehicle: &str, o: &Outcome) -> String {
 #[test]
 fn narrow_gap_tethered_reaches_the_goal_without_contact() {
     let (o, _) = outcome("narrow-gap.yaml", None);
-    // Measured: 1.4 mm and +2.2 deg from the goal, the body 4.4 mm from the wall.
+    // Measured (fin damping off, K_u x 0.0567, the hold rule in the searches): 1.3 mm and
+    // +2.0 deg from the goal, the body 7.7 mm from the wall below the gap.
     assert!(
         o.passes(),
         "{}",
@@ -156,39 +157,37 @@ fn table_7_1_autonomous_is_refused_up_front_with_the_reason() {
 
 #[test]
 fn table_7_1_tethered_is_refused_up_front_with_the_reason() {
-    // With the body swept over the head's lead into the turns no path is found within the
-    // search budget (with 15 x the budget, 5 s, the one found holds the course 38 deg from
-    // the modelled bias-free heading and is refused for that, as before the sweep: in
-    // closed loop the vehicle held at most 28-39 deg there and ended 300 mm short).
+    // Within the turning limits and the hold rule (a course offset beyond the 20.6 deg the
+    // vehicle holds at its bias limit only for about the course lag) the fine lattice's
+    // reachable set is exhausted without reaching the goal: not a search budget. Before
+    // the rule was in the searches, the path found held 32 deg, more than a bias buys.
     let (o, out) = outcome("table-7-1.yaml", None);
     match &o {
-        Outcome::Refused(r) => assert!(r.contains("no path found"), "{r}"),
+        Outcome::Refused(r) => {
+            assert!(r.contains("no path found"), "{r}");
+            assert!(r.contains("reachable states"), "{r}");
+            assert!(!r.contains("budget"), "{r}");
+        }
         other => panic!("{other:?}\n{}", String::from_utf8_lossy(&out.stdout)),
     }
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("swept over the head's lead"), "{stderr}");
 }
 
 #[test]
-fn tail_swing_in_turns_keeps_clear_of_rock_87() {
-    // Regression: on obstacles-100 the head's yaw led the course by 6-7 deg after the turn
-    // at 48-52 s (and wobbled +/-1.4 deg per stroke), so the rear of the 110 mm body swung
-    // ~13 mm outward and touched 'rock 87' from 52 s while the planned body, placed along
-    // the path's tangent, cleared it by 5.1 mm. Planned with the body swept over the
-    // envelope's head lead, the actual body stays clear of every obstacle.
+fn obstacles_100_tethered_is_refused_for_offsets_held_too_long() {
+    // Regression: admitted with a course offset of 21-29 deg held for 10-15 s (the first
+    // envelope rules: within the 30-32 deg a bias step buys), the closed loop added the
+    // line-of-sight correction for the 5-9 mm cross-track the turn left, drove the bias to
+    // its 4 V limit, the allocation cut the amplitude to its 1 V reserve, the head held
+    // ~29 deg while the course stayed lower and the vehicle crawled at 0.8-1.4 mm/s:
+    // 0.61-0.74 m short of the goal. With the hold rule in the searches no path is left.
     let (o, out) = outcome("obstacles-100.yaml", None);
-    let stdout = String::from_utf8_lossy(&out.stdout);
     match &o {
-        Outcome::Tracked {
-            body_clearance_m,
-            contact,
-            ..
-        } => {
-            assert!(*body_clearance_m > 0.0 && !contact, "{stdout}");
+        Outcome::Refused(r) => {
+            assert!(r.contains("reachable states"), "{r}");
+            assert!(!r.contains("budget"), "{r}");
         }
-        other => panic!("{other:?}\n{stdout}"),
+        other => panic!("{other:?}\n{}", String::from_utf8_lossy(&out.stdout)),
     }
-    assert!(stdout.contains("body yaw:"), "{stdout}");
 }
 
 #[test]

@@ -33,9 +33,9 @@ fn run(replan: bool) -> String {
 
 #[test]
 fn replanning_from_an_offset_start_recovers_the_narrow_gap() {
-    // Measured: without --replan 0.60 m short of the goal (0.28 of 0.92 m along the path);
-    // with it one replan at t = 0 and the goal reached 1.4 mm, +2.4 deg off, the body
-    // 7.7 mm from the wall.
+    // Measured (fin damping off, K_u x 0.0567, the hold rule): without --replan 0.62 m
+    // short of the goal (0.27 of 0.92 m along the path); with it one replan at t = 0 and
+    // the goal reached 2.7 mm, +5.6 deg off, the body 4.3 mm from the wall.
     let without = run(false);
     assert!(without.contains("goal:          NOT reached"), "{without}");
     assert!(!without.contains("replans:"), "{without}");

@@ -56,7 +56,8 @@ pub const CSV_COLUMNS: [&str; 5] = [
       # a 100 s path, the scenario's own controller (here the ch 5 P law)
 
 Inside the tethered vehicle's envelope the Table 7.1 map is refused (exit status 1, with the
-reason: its path holds the course further from the bias-free heading than a bias buys).
+reason: within the turning limits no path holds its course offsets from the bias-free heading
+no longer than the vehicle can; docs/planning.md, \"the hold rule\").
 Put MAP before --track: a bare --track takes the embedded default vehicle (Tables 4.1-4.3).
 Tracking defaults come from the map's `tracking:` section (mode: los, lookahead_m: 0.02).
 A collision of the actual path is reported as a warning; it does not change the exit status.
@@ -263,6 +264,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         limits.head_lead = head_lead(&map, &loaded.envelope);
         let reserve_v = amplitude_reserve_v(scenario.as_ref().unwrap_or(&vehicle_sc));
         limits.hold = hold(&loaded.envelope, reserve_v, limits.head_lead.as_ref());
+        if let Some(h) = &limits.hold {
+            println!(
+                "hold:          a course offset from the bias-free heading of {:.1} deg for good (the established course lead at the {:.1} V amplitude left at the bias limit), more up to a bias step's lead only for a while (decaying with the course lag, {:.1} s; envelope)",
+                h.steady_rad.to_degrees(),
+                h.amplitude_v,
+                h.settle_s
+            );
+        }
         map.vehicle.turn_limits = Some(limits);
         tail_first = tail_first_note(&loaded.envelope);
     }

@@ -16,8 +16,10 @@
 //!
 //! and more, up to the frontier's lead at the planned speed, only for a while: the
 //! allowance above `steady` decays as `exp(-t / settle_s)` with the time `t` the offset
-//! has been above it, `settle_s` the time the course takes to settle into a held bias
-//! (the envelope's slip time, steady sideslip over steady yaw rate). The planner checks
+//! has been above it, `settle_s` the time the course takes to follow a bias step (the
+//! envelope's course lag, `lead_time_s` at cruise: the transient a step buys before the
+//! course has settled; beyond it the loop is at the bias limit, where only the steady hold
+//! is established). The planner checks
 //! `|offset| <= steady + (lead(v) - steady) exp(-t_above / settle_s)`.
 
 use serde::{Deserialize, Serialize};
@@ -34,8 +36,8 @@ pub struct HoldConfig {
     /// Amplitude left at the bias limit, V (the controller's amplitude reserve, at
     /// least the envelope's smallest amplitude): where `steady_rad` was read.
     pub amplitude_v: f64,
-    /// Time constant of the allowance above `steady_rad`, s (the envelope's largest
-    /// steady sideslip over steady yaw rate of the established turns at cruise).
+    /// Time constant of the allowance above `steady_rad`, s (the envelope's course lag
+    /// at cruise, `head_lead.course_lag_s`).
     pub settle_s: f64,
 }
 
@@ -134,7 +136,9 @@ impl HeldModel {
             l + 1e-9 >= o
                 && above_m
                     <= v * self.settle_s
-                        * ((l - self.steady_rad) / (o - self.steady_rad)).max(1.0).ln()
+                        * ((l - self.steady_rad) / (o - self.steady_rad))
+                            .max(1.0)
+                            .ln()
                         + 1e-12
         })
     }

@@ -43,7 +43,7 @@ impl SearchFailure {
     pub fn describe(&self) -> String {
         match self {
             SearchFailure::Exhausted { expanded } => format!(
-                "hybrid A* expanded all {expanded} reachable states without reaching the goal pose: unreachable for a forward-only vehicle with this turning radius"
+                "hybrid A* expanded all {expanded} reachable states without reaching the goal pose: unreachable for a forward-only vehicle with this turning radius (and, with an envelope, these limits on held course offsets; the lattice keeps the first offset that reaches a cell)"
             ),
             SearchFailure::Budget { expanded } => format!(
                 "hybrid A* gave up after its budget of {expanded} expansions (raise planner.lattice.max_expansions, or coarsen cell_m)"

@@ -35,14 +35,15 @@ pub(super) fn turn_limits(vehicle: &str, e: &Envelope) -> TurnLimitsConfig {
 /// The hold rule from the envelope (docs/planning.md): the steady hold is the largest
 /// established course lead at the amplitude the controller leaves at its bias limit (its
 /// amplitude reserve, raised to the grid's smallest amplitude: the envelope measures no
-/// lower one); the allowance above it settles with the head lead's slip time (steady
-/// sideslip over steady yaw rate at cruise). `None` without a slip time.
+/// lower one); the allowance above it decays with the course lag at cruise (the head
+/// lead's `course_lag_s`: the time the course takes to follow a bias step, 63 %). `None`
+/// without a course lag.
 pub(super) fn hold(
     e: &Envelope,
     reserve_v: f64,
     head_lead: Option<&HeadLeadConfig>,
 ) -> Option<HoldConfig> {
-    let settle_s = head_lead?.slip_time_s;
+    let settle_s = head_lead?.course_lag_s;
     let amps: Vec<f64> = e.points.iter().map(|p| p.turn.amplitude_v).collect();
     let amplitude_v = amps
         .iter()
