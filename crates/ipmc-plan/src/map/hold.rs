@@ -230,7 +230,7 @@ mod tests {
         // A turn to 0.4 rad is allowed at once; held, the allowance decays to 0.3 + 0.2
         // exp(-d / 0.05), below 0.4 after 0.05 ln 2 = 34.7 mm.
         let mut st = advance_held(Some(&m), &HeldState::default(), 0.4, 0.005).unwrap();
-        let mut held_m = 0.0;
+        let mut held_m: f64 = 0.0;
         while let Some(next) = advance_held(Some(&m), &st, 0.0, 0.005) {
             st = next;
             held_m += 0.005;
