@@ -379,3 +379,77 @@ impl SpeedSchedule {
         (t, v, hi, None)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::{HoldConfig, Pose, TurnLimitPoint, TurnLimitsConfig};
+    use crate::path::{PathSample, PlannerKind};
+
+    /// A path that turns to `offset_rad` within 10 mm and then holds it for `hold_m`.
+    fn held_path(offset_rad: f64, hold_m: f64) -> Path {
+        let ds = 0.005;
+        let (mut x, mut y, mut h, mut s) = (0.0, 0.0, 0.0, 0.0);
+        let mut samples = vec![PathSample {
+            pose: Pose::new(x, y, h),
+            s_m: 0.0,
+        }];
+        let n = ((0.02 + hold_m) / ds).ceil() as usize;
+        for k in 1..=n {
+            if k <= 2 {
+                h += offset_rad / 2.0;
+            }
+            x += ds * h.cos();
+            y += ds * h.sin();
+            s += ds;
+            samples.push(PathSample {
+                pose: Pose::new(x, y, h),
+                s_m: s,
+            });
+        }
+        Path {
+            samples,
+            planner: PlannerKind::HybridAStar,
+        }
+    }
+
+    fn limits(hold: bool) -> TurnLimits {
+        TurnLimitsConfig {
+            source: None,
+            points: vec![TurnLimitPoint {
+                speed_mps: 0.004,
+                curvature_per_m: 200.0,
+                lead_rad: 0.5,
+                // No creep: the bias-free heading stays where the turn began.
+                creep_rad_s: 0.0,
+            }],
+            straight_speed_range_mps: [0.001, 0.01],
+            use_fraction: 1.0,
+            lead_use_fraction: 1.0,
+            head_lead: None,
+            hold: hold.then_some(HoldConfig {
+                steady_rad: 0.3,
+                amplitude_v: 1.0,
+                settle_s: 2.0,
+            }),
+        }
+        .validate()
+        .unwrap()
+    }
+
+    #[test]
+    fn an_offset_beyond_the_steady_hold_is_refused_when_held_too_long() {
+        let timing = TimingConfig::default();
+        // 0.4 rad is within the 0.5 rad a bias buys: held for 0.2 m (50 s at 4 mm/s)
+        // it passes without the hold rule and is refused with it, with how long.
+        let long = held_path(0.4, 0.2);
+        assert!(SpeedSchedule::new(&long, &timing, &limits(false)).is_ok());
+        let err = SpeedSchedule::new(&long, &timing, &limits(true))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("holds at most 17.2 deg for good"), "{err}");
+        assert!(err.contains("22.9 deg for 1.4 s at most"), "{err}");
+        // Below the steady hold it may be held for good.
+        assert!(SpeedSchedule::new(&held_path(0.25, 0.2), &timing, &limits(true)).is_ok());
+    }
+}
