@@ -56,6 +56,11 @@ pub struct TurnLimitsConfig {
     /// the tangent (docs/planning.md). Default: none (the body along the tangent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub head_lead: Option<super::head_lead::HeadLeadConfig>,
+    /// How long the closed loop holds a course offset beyond the steady hold (the
+    /// course lead at the amplitude left at the bias limit; docs/planning.md). Default:
+    /// none (a bias step's lead is held for any length of time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold: Option<super::hold::HoldConfig>,
 }
 
 fn default_use() -> f64 {
@@ -78,6 +83,11 @@ pub struct TurnLimits {
     pub source: Option<String>,
     /// The head's lead over its course, when known.
     pub head_lead: Option<super::head_lead::HeadLead>,
+    /// How long an offset beyond the steady hold may be held, when known.
+    pub hold: Option<super::hold::Hold>,
+    /// The same in path-length units at the map's cruise (`head_lead.speed_mps`), for
+    /// the searches; `None` without a hold rule or a cruise.
+    pub held: Option<super::hold::HeldModel>,
 }
 
 impl TurnLimitsConfig {
@@ -143,13 +153,32 @@ impl TurnLimitsConfig {
             })
             .collect();
         let head_lead = self.head_lead.as_ref().map(|h| h.validate()).transpose()?;
-        Ok(TurnLimits {
+        let hold = self.hold.as_ref().map(|h| h.validate()).transpose()?;
+        let mut limits = TurnLimits {
+            hold,
+            held: None,
             points,
             speed_min_mps: lo,
             speed_max_mps: hi,
             source: self.source.clone(),
             head_lead,
-        })
+        };
+        if let (Some(h), Some(c)) = (hold, self.head_lead.as_ref()) {
+            let v = c.speed_mps;
+            let (_, tc) = limits.lead_at(v);
+            let leads = limits
+                .points
+                .iter()
+                .map(|p| (p.speed_mps, limits.lead_at(p.speed_mps).0))
+                .collect();
+            limits.held = Some(super::hold::HeldModel {
+                steady_rad: h.steady_rad,
+                leads,
+                catch_up_m: v * tc,
+                settle_s: h.settle_s,
+            });
+        }
+        Ok(limits)
     }
 }
 
@@ -228,6 +257,7 @@ mod tests {
             use_fraction: 0.5,
             lead_use_fraction: 0.5,
             head_lead: None,
+            hold: None,
         }
     }
 
