@@ -123,8 +123,8 @@ pub fn align(
         .filter(|_| onset.is_some_and(|o| (o.offset_s - robust).abs() >= 0.5 * period))
     {
         // The onset only overrides the robust offset's choice of the drive period; where
-        // both agree the robust window stays (narrowed to the onset's, tuning seed 4's
-        // calibration moved and its mismatch-world verdict went wrong).
+        // both agree the robust window stays, so the calibration changes only on records
+        // whose period the onset corrects (docs/diagnose-validation-tuning.md, seed 4).
         w
     } else {
         ((robust - half).max(-max), (robust + half).min(max))

@@ -20,9 +20,11 @@
 //! every clock offset (the scenario's, each fit's nuisance offset and its period-alias
 //! tries) to `d_on` +- 0.75 drive periods instead of the robust offset's window: the phase
 //! is still fitted jointly with the parameters, but no fit can move to another period.
-//! Where the two agree the robust window stays: confining to the narrower onset window
-//! there changed tuning seed 4's calibration and its mismatch-world verdict went from
-//! `pwm_drive + fin_stiffness_scale` to a wrong `supply_sag`. Below the
+//! Where the two agree the robust window stays, so the calibration changes only on the
+//! records whose period the onset corrects: the smallest change that fixes the period
+//! (tuning seed 4's mismatch-world verdict, `pwm_drive + fin_stiffness_scale` on the base,
+//! is a wrong `supply_sag` with either rule; the cause is not separated,
+//! docs/diagnose-validation-tuning.md). Below the
 //! margin the onset says nothing decisive (a record started with the drive at high noise,
 //! where the first strokes are within the noise) and the robust window stays. The
 //! diagnosis reports `d_on` and the margin but does not confine its candidates yet:
