@@ -177,27 +177,31 @@ fn rise_of_eq_6_1_and_6_2() {
     }
 }
 
+/// The heading (rad) at A = 3 V, 2 Hz, with the bias stepped to `bias_v` at t = 10 s, over
+/// `duration_s` (eq 6.5's experiment).
+fn heading_after_bias_step(bias_v: f64, duration_s: f64) -> Vec<f64> {
+    let seg = |t_s, bias_v| ScheduleSegment {
+        t_s,
+        amplitude_v: 3.0,
+        bias_v,
+        frequency_hz: 2.0,
+    };
+    run(
+        InputConfig::Schedule {
+            segments: vec![seg(0.0, 0.0), seg(10.0, bias_v)],
+            limit_v: 5.0,
+        },
+        duration_s,
+    )
+    .iter()
+    .map(|s| s.heading_rad)
+    .collect()
+}
+
 #[test]
 fn heading_of_eq_6_5() {
     // A = 3 V with a bias step at t = 10 s; heading change against the unbiased run.
-    let heading = |bias_v: f64| -> Vec<f64> {
-        let seg = |t_s, bias_v| ScheduleSegment {
-            t_s,
-            amplitude_v: 3.0,
-            bias_v,
-            frequency_hz: 2.0,
-        };
-        run(
-            InputConfig::Schedule {
-                segments: vec![seg(0.0, 0.0), seg(10.0, bias_v)],
-                limit_v: 5.0,
-            },
-            40.0,
-        )
-        .iter()
-        .map(|s| s.heading_rad)
-        .collect()
-    };
+    let heading = |bias_v: f64| heading_after_bias_step(bias_v, 40.0);
     let base = heading(0.0);
     let one = heading(1.0);
     let d = |k: usize| one[k] - base[k];
@@ -265,24 +269,7 @@ fn head_drag_law_flattens_the_speed_map() {
 #[test]
 #[ignore]
 fn heading_ramp_by_window() {
-    let heading = |bias_v: f64| -> Vec<f64> {
-        let seg = |t_s, bias_v| ScheduleSegment {
-            t_s,
-            amplitude_v: 3.0,
-            bias_v,
-            frequency_hz: 2.0,
-        };
-        run(
-            InputConfig::Schedule {
-                segments: vec![seg(0.0, 0.0), seg(10.0, bias_v)],
-                limit_v: 5.0,
-            },
-            70.0,
-        )
-        .iter()
-        .map(|s| s.heading_rad)
-        .collect()
-    };
+    let heading = |bias_v: f64| heading_after_bias_step(bias_v, 70.0);
     let base = heading(0.0);
     for bias_v in [0.5, 1.0] {
         let h = heading(bias_v);
