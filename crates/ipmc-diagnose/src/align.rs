@@ -27,7 +27,7 @@
 
 use super::noise::{noise_sigma, noise_sigma_harmonic};
 use super::observations::Observations;
-use super::onset::{onset_offset, onset_window};
+use super::onset::{onset_offset, onset_window, EARLY_S};
 use super::split::Split;
 use super::{DiagnoseError, DiagnoseOptions};
 use crate::measure::{MeasureError, MeasuredData, Trajectory};
@@ -116,7 +116,7 @@ pub fn align(
     let step = offset_step(f);
     let (robust, robust_std) = robust_offset(&obs, tight, &sigma, -max, max, step);
     let half = (1.25 * period).max(3.0 * robust_std).min(max.max(step));
-    let onset = onset_offset(&obs, tight, &sigma, max, step, period);
+    let onset = onset_offset(&obs, tight, &sigma, max, step, period, EARLY_S);
     let window_s = if !windowed {
         (-max, max)
     } else if let Some(w) = onset_window(onset, period, max)

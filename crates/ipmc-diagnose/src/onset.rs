@@ -55,20 +55,10 @@ pub(crate) struct Onset {
 }
 
 /// The onset's offset over the grid `[-max, max]` (step `step`) for a drive of period
-/// `period`; `None` when fewer than eight frames of a channel are early.
+/// `period`, from the frames up to `early_s` seconds after the latest drive start
+/// ([`EARLY_S`] in the alignment); `None` when fewer than eight frames of a channel are
+/// early.
 pub(crate) fn onset_offset(
-    obs: &Observations,
-    traj: &Trajectory,
-    sigma: &[f64],
-    max: f64,
-    step: f64,
-    period: f64,
-) -> Option<Onset> {
-    onset_offset_early(obs, traj, sigma, max, step, period, EARLY_S)
-}
-
-/// [`onset_offset`] with `early_s` seconds after the latest drive start.
-pub(crate) fn onset_offset_early(
     obs: &Observations,
     traj: &Trajectory,
     sigma: &[f64],

@@ -11,7 +11,7 @@
 
 use super::{random_cases, render_truth, RandomConfig};
 use crate::align::{align, offset_step};
-use crate::onset::{onset_offset_early, ONSET_MARGIN};
+use crate::onset::{onset_offset, ONSET_MARGIN};
 use crate::DiagnoseOptions;
 use ipmc_model::ModelConfig;
 use rayon::prelude::*;
@@ -102,7 +102,7 @@ fn onset_on_tuning_records() {
             let onset = SPANS
                 .iter()
                 .map(|&e| {
-                    onset_offset_early(&a.obs, &tight, &a.sigma, max, offset_step(f), 1.0 / f, e)
+                    onset_offset(&a.obs, &tight, &a.sigma, max, offset_step(f), 1.0 / f, e)
                         .map_or((f64::NAN, f64::NAN), |o| (o.offset_s, o.margin))
                 })
                 .collect();
