@@ -122,29 +122,50 @@ impl Scenario {
 /// Loads a scenario from `path` (or the embedded default), applies `--set key.path=value`
 /// overrides and an optional duration override, merges the preset and validates.
 pub fn load(path: Option<&Path>, sets: &[String]) -> anyhow::Result<Scenario> {
-    let (text, source, base_dir) = match path {
-        Some(p) => (
-            crate::yaml::read_text(p)?,
+    match path {
+        Some(p) => load_text(
+            &crate::yaml::read_text(p)?,
+            Some(p),
             p.display().to_string(),
             p.parent().map(Path::to_path_buf).unwrap_or_default(),
+            sets,
         ),
-        None => (
-            DEFAULT_SCENARIO.to_string(),
-            "<embedded default scenario>".to_string(),
-            PathBuf::from("."),
-        ),
-    };
+        None => load_embedded(DEFAULT_SCENARIO, "default scenario", sets),
+    }
+}
+
+/// Loads a scenario compiled into the binary (`text`, named `<embedded NAME>` in messages;
+/// relative paths resolve against the working directory), as [`load`] does a file.
+pub fn load_embedded(text: &str, name: &str, sets: &[String]) -> anyhow::Result<Scenario> {
+    load_text(
+        text,
+        None,
+        format!("<embedded {name}>"),
+        PathBuf::from("."),
+        sets,
+    )
+}
+
+/// [`load`] on the scenario's text; `path` is the file it was read from (errors then point
+/// at its line and column), `None` for an embedded one.
+fn load_text(
+    text: &str,
+    path: Option<&Path>,
+    source: String,
+    base_dir: PathBuf,
+    sets: &[String],
+) -> anyhow::Result<Scenario> {
     // Pass 1: structure, with located errors. An empty file is refused rather than run as
     // the default: the user meant to run something and would not notice.
-    if path.is_some() && crate::yaml::is_blank(&text) {
+    if path.is_some() && crate::yaml::is_blank(text) {
         anyhow::bail!(
             "{source}: the scenario file is empty (nothing but blank lines or comments), so there is nothing to run\n   = hint: run `ipmc simulate` without a file for the embedded default, or start from one of the files in scenarios/"
         );
     }
-    let _checked: ScenarioFile = parse_yaml(&text, &source)?;
+    let _checked: ScenarioFile = parse_yaml(text, &source)?;
     // Pass 2: the value tree, overrides, preset merge.
     let mut tree: Value =
-        serde_yaml::from_str(&text).with_context(|| format!("reading {source}"))?;
+        serde_yaml::from_str(text).with_context(|| format!("reading {source}"))?;
     if tree.is_null() {
         tree = Value::Mapping(Default::default());
     }
@@ -177,7 +198,7 @@ pub fn load(path: Option<&Path>, sets: &[String]) -> anyhow::Result<Scenario> {
     let model = file.model.clone();
     let locate = |field: &str, msg: String| -> anyhow::Error {
         if path.is_some() {
-            anyhow::Error::new(field_error(Path::new(&source), &text, field, &msg))
+            anyhow::Error::new(field_error(Path::new(&source), text, field, &msg))
         } else {
             anyhow!("{source}: {field}: {msg}")
         }
@@ -216,7 +237,7 @@ pub fn load(path: Option<&Path>, sets: &[String]) -> anyhow::Result<Scenario> {
         Err(e) => return Err(locate(&e.field, e.message)),
         Ok(warnings) => {
             for w in warnings {
-                let at = crate::yaml::locate_field(&text, &w.field)
+                let at = crate::yaml::locate_field(text, &w.field)
                     .filter(|_| path.is_some())
                     .map(|(line, _)| format!(":{line}"))
                     .unwrap_or_default();

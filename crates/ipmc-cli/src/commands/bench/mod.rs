@@ -5,7 +5,8 @@
 //! with n, all measured in one run so that the ratios are comparable on a noisy machine.
 //! `--work-precision` measures cost against error for every scheme over a range of
 //! tolerances (`work_precision.rs`) and runs the reference problems of
-//! `solver::test_problems`.
+//! `solver::test_problems`. `--closed-loop` measures 300 s of a 20 Hz closed loop
+//! (`closed_loop.rs`).
 //!
 //! Two clocks are read: wall time, and the CPU time of the benchmarking thread (Linux
 //! `/proc/thread-self/schedstat`), which does not count the time other processes take
@@ -25,6 +26,7 @@ use ipmc_model::solver::SolverOptions;
 use crate::progress::Progress;
 use crate::scenario;
 
+mod closed_loop;
 mod work_precision;
 
 /// The real-time factor issue 12 asks for at n = 2 and the default accuracy.
@@ -39,6 +41,7 @@ const TARGET_GROWTH: f64 = 2.0;
   ipmc bench --rtol 1e-6 --elements 2,3,4,5 --repeat 5
   ipmc bench --rtol 1e-3 --max-step 0.05 --duration 20
   ipmc bench --work-precision --svg work-precision.svg
+  ipmc bench --closed-loop
 
 The first table is the default accuracy target (solver.accuracy: 0.1 mm, 1e-4 rad over
 60 s); each --rtol adds one at that tolerance (atol 1e-9, max step 0.01 s unless
@@ -79,6 +82,11 @@ pub struct Args {
     /// `solver.accuracy`), not the scheme-by-tolerance grid.
     #[arg(long)]
     pub targets_only: bool,
+    /// 300 s of the ch 5 closed loop at 20 Hz (every update restarts the integrator),
+    /// on the default fin and with 0.0005 and 0.002 s of fin damping, instead of the
+    /// open-loop tables.
+    #[arg(long, conflicts_with = "work_precision")]
+    pub closed_loop: bool,
 }
 
 /// One measured setting.
@@ -118,6 +126,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let base = scenario::load(None, &[])?;
     if args.work_precision {
         return run_work_precision(&args, &base);
+    }
+    if args.closed_loop {
+        return run_closed_loop(&base);
     }
     let cpu_clock = thread_cpu_time().is_some();
     println!(
@@ -350,6 +361,29 @@ fn run_work_precision(args: &Args, base: &scenario::Scenario) -> anyhow::Result<
     if !args.no_problems {
         println!("\nreference problems (solver::test_problems; error at the end in tolerances):");
         print!("{}", ipmc_model::solver::test_problems::bench_report());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `ipmc bench --closed-loop`: the default fin first (its row carries the target), then
+/// the damped fins that show what the cost is made of.
+fn run_closed_loop(base: &scenario::Scenario) -> anyhow::Result<ExitCode> {
+    crate::shutdown::install();
+    let damping = [base.model.fin.internal_damping_s, 0.0005, 0.002];
+    let progress = Progress::new(damping.len() as u64, "closed loop");
+    let rows = closed_loop::measure(&damping, &mut || progress.inc(1))?;
+    progress.finish();
+    for line in closed_loop::table(&rows) {
+        println!("{line}");
+    }
+    if crate::shutdown::requested() {
+        return Err(
+            anyhow::Error::new(crate::shutdown::Interrupted).context(format!(
+                "stopped after {} of {} runs; the rows above are complete",
+                rows.len(),
+                damping.len()
+            )),
+        );
     }
     Ok(ExitCode::SUCCESS)
 }
