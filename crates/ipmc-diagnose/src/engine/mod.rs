@@ -8,7 +8,7 @@
 //! when what it leaves is within the noise bound; localize the gap.
 //!
 //! The stages live in their own files: `prepare` (the record-independent simulations),
-//! `run` (one diagnosis), `scoring` (scores, bounds, confusability), `second` (the
+//! `run` (one diagnosis), `batch` (which candidates are fitted in full next), `scoring` (scores, bounds, confusability), `second` (the
 //! greedy search for further effects), `ranking` (the report's ranking).
 
 use std::time::Instant;
@@ -21,6 +21,7 @@ use crate::screen::Probe;
 use crate::{DiagnoseError, DiagnoseOptions};
 use ipmc_model::effects::{EffectConfig, EffectKind};
 
+mod batch;
 mod pairs;
 mod prepare;
 mod ranking;

@@ -9,6 +9,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
+use super::batch::{next_batch, Batch};
 use super::pairs::{choose_pair, names, PairInputs};
 use super::prepare::base_config;
 use super::ranking::{ranking, RankingInputs};
@@ -24,7 +25,7 @@ use crate::refine::{refine, FitSpec, Fitted};
 use crate::report::{
     Alignment, ChannelGap, ChannelTrace, DataSummary, Diagnosis, Report, Runtime, Traces, Verdict,
 };
-use crate::screen::{screen, Screened};
+use crate::screen::screen;
 use crate::{DiagnoseError, DiagnoseOptions};
 use ipmc_model::effects::{EffectConfig, EffectKind};
 
@@ -145,21 +146,17 @@ pub(super) fn run(
                 .fitted
                 .kinds()
                 .first()
-                .and_then(|k| k.coordinates().first().copied())
-                .map(|coord| (coord, 2.5 * b.heldout_ssr + 3.0 * options.confusable_margin)),
+                .map(|&k| (k, 2.5 * b.heldout_ssr + 3.0 * options.confusable_margin)),
             _ => None,
         };
-        let room = options.max_refined.saturating_sub(scored.len());
-        let batch: Vec<&Screened> = screened
-            .iter()
-            .filter(|s| {
-                let kin = kin_limit.is_some_and(|(coord, l)| {
-                    s.kind.coordinates().first() == Some(&coord) && s.heldout_ssr < l
-                });
-                s.active && (s.heldout_ssr < limit || kin) && !fitted_kinds.contains(&s.kind)
-            })
-            .take(options.refined.min(room))
-            .collect();
+        let batch = next_batch(&Batch {
+            screened: &screened,
+            fitted: &fitted_kinds,
+            n_fitted: scored.len(),
+            limit,
+            kin_limit,
+            options,
+        });
         if batch.is_empty() {
             break;
         }
