@@ -31,7 +31,7 @@ pub(super) struct Batch<'a> {
 pub(super) fn lookalike(best: EffectKind, other: EffectKind, first_only: bool) -> bool {
     let (a, b) = (best.coordinates(), other.coordinates());
     if first_only {
-        a.first().is_some() && a.first() == b.first()
+        !a.is_empty() && a.first() == b.first()
     } else {
         b.iter().any(|c| a.contains(c))
     }
