@@ -191,6 +191,24 @@ fn obstacles_100_tethered_is_refused_for_offsets_held_too_long() {
 }
 
 #[test]
+fn los_sideslip_offset_no_longer_touches_rock_54_on_tuning_map_44() {
+    // Regression (a random tuning map, `scenarios/maps/tuning/`, not a held-out one): with
+    // a 0.02 m look-ahead the head's lead over its course in the turn at 34-42 s (10-20
+    // deg of sideslip and course lag) left the centre of mass where line of sight supplies
+    // that lead, e = Delta tan(lead), 5.4 mm off, beyond the 5 mm margin; the loop then
+    // drove the bias to its 4 V limit with no authority left, the body touched 'rock 54'
+    // from t = 57 s and the vehicle crawled, 0.51 m short. With 0.01 m (0.02 m at the
+    // goal) it reaches the goal with the body 1.0 mm clear and stays within 4.2 mm.
+    let map = "tuning/random-60-seed-44.yaml";
+    let (o, out) = outcome(map, None);
+    assert!(o.passes(), "{}", describe(map, "tethered", &o));
+    assert!(matches!(o, Outcome::Tracked { .. }), "{o:?}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let max_mm = number_after(&stdout, "cross-track:   max ", " mm").expect("cross-track line");
+    assert!(max_mm < 5.0, "max cross-track {max_mm} mm:\n{stdout}");
+}
+
+#[test]
 #[ignore = "the full matrix, about 20 s: --ignored --nocapture"]
 fn plan_proof_matrix() {
     let maps = [

@@ -59,7 +59,7 @@ Inside the tethered vehicle's envelope the Table 7.1 map is refused (exit status
 reason: within the turning limits no path holds its course offsets from the bias-free heading
 no longer than the vehicle can; docs/planning.md, \"the hold rule\").
 Put MAP before --track: a bare --track takes the embedded default vehicle (Tables 4.1-4.3).
-Tracking defaults come from the map's `tracking:` section (mode: los, lookahead_m: 0.02).
+Tracking defaults come from the map's `tracking:` section (mode: los, lookahead_m: 0.01, 0.02 at the goal).
 A collision of the actual path is reported as a warning; it does not change the exit status.
 
 Exit status: 0 with a verified path, 1 when no path exists (unreachable goal or search
@@ -102,7 +102,7 @@ pub struct Args {
     #[arg(long, value_name = "MODE", value_enum)]
     pub track_mode: Option<TrackModeArg>,
     /// Look-ahead distance of the line-of-sight correction (m); overrides
-    /// tracking.lookahead_m (default 0.02).
+    /// tracking.lookahead_m (default 0.01; tracking.goal_lookahead_m, 0.02, near the goal).
     #[arg(long, value_name = "METRES")]
     pub lookahead_m: Option<f64>,
     /// Simulated tracking time (s). Default: the references' time span.
@@ -203,7 +203,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(l) = args.lookahead_m {
         if !(l.is_finite() && l > 0.0) {
             anyhow::bail!(
-                "--lookahead-m {l}: must be a positive distance in metres (default 0.02)"
+                "--lookahead-m {l}: must be a positive distance in metres (default 0.01)"
             );
         }
         map.tracking.lookahead_m = l;

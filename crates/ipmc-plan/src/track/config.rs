@@ -35,7 +35,15 @@ impl TrackMode {
 }
 
 fn default_lookahead_m() -> f64 {
+    0.01
+}
+
+fn default_goal_lookahead_m() -> f64 {
     0.02
+}
+
+fn default_goal_zone_m() -> f64 {
+    0.075
 }
 
 fn default_window_m() -> f64 {
@@ -53,14 +61,29 @@ pub struct TrackingConfig {
     /// `los` or `seed`. Default `los`.
     #[serde(default)]
     pub mode: TrackMode,
-    /// Look-ahead distance `Delta` of the line-of-sight law, m. Default 0.02 m: 5 mm off
-    /// the path turns the heading reference by 14 degrees, and at the 5-7 mm/s cruise of
-    /// the shipped maps the offset decays with a time constant of about `Delta / v` = 3-4 s,
-    /// slower than the heading loop. Measured on the tethered vehicle (docs/planning.md),
-    /// 0.015-0.02 m gave the smallest deviations; longer look-aheads let the stroke's
-    /// sideslip hold the vehicle off the path.
+    /// Look-ahead distance `Delta` of the line-of-sight law, m. Default 0.01 m (0.02 m
+    /// before issue 13's held-out check). The head leads its course in and after turns
+    /// (sideslip and the course's lag), and a vehicle following `gamma - atan(e / Delta)`
+    /// turns its course onto the path only when `atan(e / Delta)` supplies that lead: it
+    /// settles at `e = Delta tan(lead)`. On the random tuning maps
+    /// (`scenarios/maps/tuning/`) the lead reached 20 deg, so 0.02 m left the centre of
+    /// mass 4.3-4.6 mm off the path, most of the 5 mm clearance margin; 0.01 m halves
+    /// that (docs/planning.md, "held-out check"). 1 mm off the path turns the heading
+    /// reference by 5.7 deg, and the offset decays with `Delta / v` = 1.5-2 s at 5-7 mm/s.
     #[serde(default = "default_lookahead_m")]
     pub lookahead_m: f64,
+    /// The look-ahead at the goal, m. Default 0.02 m. Over the last `goal_zone_m` of the
+    /// path the look-ahead blends linearly from `lookahead_m` to this: there the goal's
+    /// heading tolerance (10 deg) matters more than the last millimetres of cross-track
+    /// (2 cm are tolerated), and with 0.01 m the 2-3 mm a final turn leaves would turn the
+    /// heading by 11-17 deg as the head crosses the goal line.
+    #[serde(default = "default_goal_lookahead_m")]
+    pub goal_lookahead_m: f64,
+    /// Path length before the goal over which the look-ahead blends to
+    /// `goal_lookahead_m`, m. Default 0.075 m, the planner's near-goal distance (Delta L of
+    /// eq 7.6, where the seed's search starts to care about the goal heading).
+    #[serde(default = "default_goal_zone_m")]
+    pub goal_zone_m: f64,
     /// How far ahead of the last nearest point (arc length, m) the nearest point may jump
     /// in one update. Default 0.10 m. The search is local so that a path passing near
     /// itself never snaps the vehicle to a later (or earlier) part of it.
@@ -99,6 +122,8 @@ impl Default for TrackingConfig {
         Self {
             mode: TrackMode::default(),
             lookahead_m: default_lookahead_m(),
+            goal_lookahead_m: default_goal_lookahead_m(),
+            goal_zone_m: default_goal_zone_m(),
             search_window_m: default_window_m(),
             along_track_gain_per_s: default_along_track_gain_per_s(),
             replan_cross_track_m: default_replan_cross_track_m(),
@@ -108,10 +133,19 @@ impl Default for TrackingConfig {
 }
 
 impl TrackingConfig {
+    /// The line-of-sight look-ahead at arc length `s_m` of a path `length_m` long, m:
+    /// `lookahead_m`, blending linearly to `goal_lookahead_m` over the last `goal_zone_m`.
+    pub fn lookahead_at(&self, s_m: f64, length_m: f64) -> f64 {
+        let w = ((s_m - (length_m - self.goal_zone_m)) / self.goal_zone_m).clamp(0.0, 1.0);
+        self.lookahead_m + w * (self.goal_lookahead_m - self.lookahead_m)
+    }
+
     /// Checks the numbers; errors name the field under `tracking`.
     pub fn validate(&self) -> Result<(), PlanError> {
         for (field, v) in [
             ("tracking.lookahead_m", self.lookahead_m),
+            ("tracking.goal_lookahead_m", self.goal_lookahead_m),
+            ("tracking.goal_zone_m", self.goal_zone_m),
             ("tracking.search_window_m", self.search_window_m),
             ("tracking.replan_cross_track_m", self.replan_cross_track_m),
             ("tracking.replan_interval_s", self.replan_interval_s),
@@ -120,7 +154,7 @@ impl TrackingConfig {
                 return Err(PlanError::config(
                     field,
                     format!("{v} is not a positive number"),
-                    "use a positive value: the defaults are lookahead_m 0.02, search_window_m 0.10, replan_cross_track_m 0.010 and replan_interval_s 5",
+                    "use a positive value: the defaults are lookahead_m 0.01, goal_lookahead_m 0.02, goal_zone_m 0.075, search_window_m 0.10, replan_cross_track_m 0.010 and replan_interval_s 5",
                 ));
             }
         }
@@ -144,7 +178,10 @@ mod tests {
     fn defaults_and_located_validation() {
         let c: TrackingConfig = serde_yaml::from_str("mode: los").unwrap();
         assert_eq!(c.mode, TrackMode::Los);
-        assert_eq!(c.lookahead_m, 0.02);
+        assert_eq!(c.lookahead_m, 0.01);
+        assert_eq!(c.lookahead_at(0.0, 1.0), 0.01);
+        assert_eq!(c.lookahead_at(1.0, 1.0), 0.02);
+        assert!((c.lookahead_at(1.0 - 0.0375, 1.0) - 0.015).abs() < 1e-12);
         assert_eq!(c.along_track_gain_per_s, 0.0);
         assert!(c.validate().is_ok());
         let bad = TrackingConfig {

@@ -67,12 +67,13 @@ impl Guided {
     fn los_reference(
         &self,
         schedule: Option<&SpeedSchedule>,
+        length_m: f64,
         reference: &Reference,
         m: &Measurement,
         p: &Projection,
     ) -> Reference {
         let cfg = &self.tracking;
-        let heading_ref_rad = los_heading(p, cfg.lookahead_m);
+        let heading_ref_rad = los_heading(p, cfg.lookahead_at(p.s_m, length_m));
         if let Some(s) = schedule {
             // Path following: the speed planned where the vehicle is, not where the plan
             // says it should be by now, so a slow vehicle still slows for the tight parts.
@@ -121,7 +122,8 @@ impl Controller for Guided {
         }
         let r = match (self.tracking.mode, sh.latest) {
             (TrackMode::Los, Some(p)) => {
-                self.los_reference(sh.schedule.as_ref(), reference, measurement, &p)
+                let length_m = sh.tracker.track().length_m();
+                self.los_reference(sh.schedule.as_ref(), length_m, reference, measurement, &p)
             }
             _ => *reference,
         };

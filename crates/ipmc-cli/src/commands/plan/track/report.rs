@@ -23,8 +23,11 @@ pub fn print_report(run: &TrackRun, world: &World) {
     );
     if run.tracking.mode == TrackMode::Los {
         println!(
-            "               line-of-sight look-ahead {:.3} m, along-track gain {} 1/s",
-            run.tracking.lookahead_m, run.tracking.along_track_gain_per_s
+            "               line-of-sight look-ahead {:.3} m ({:.3} m at the goal, blended over the last {:.3} m), along-track gain {} 1/s",
+            run.tracking.lookahead_m,
+            run.tracking.goal_lookahead_m,
+            run.tracking.goal_zone_m,
+            run.tracking.along_track_gain_per_s
         );
     }
     println!(
