@@ -1,4 +1,4 @@
-# 60 random rocks, seed 55 (ipmc plan5 validation of the hold rule; not a shipped map)
+# 60 random rocks, seed 55 (tuning set of the tracking fix, ../held-out/generate.py)
 description: "60 random rocks, seed 55"
 workspace: { x_min_m: 0.0, x_max_m: 2.0, y_min_m: 0.0, y_max_m: 1.0 }
 vehicle: { length_m: 0.110, width_m: 0.014, min_turn_radius_m: 0.050 }
