@@ -180,7 +180,7 @@ mod tests {
         assert_eq!(c.mode, TrackMode::Los);
         assert_eq!(c.lookahead_m, 0.01);
         assert_eq!(c.lookahead_at(0.0, 1.0), 0.01);
-        assert_eq!(c.lookahead_at(1.0, 1.0), 0.02);
+        assert!((c.lookahead_at(1.0, 1.0) - 0.02).abs() < 1e-15);
         assert!((c.lookahead_at(1.0 - 0.0375, 1.0) - 0.015).abs() < 1e-12);
         assert_eq!(c.along_track_gain_per_s, 0.0);
         assert!(c.validate().is_ok());
