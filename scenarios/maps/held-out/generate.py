@@ -1,4 +1,4 @@
-# Random rock maps for checking the planner on maps no rule was tuned on (docs/planning.md,
+# Random rock maps for checking the planner on maps no rule was tuned on (docs/planning-evidence.md,
 # "the hold rule"): python3 generate.py SEED N OUT.yaml (N convex rocks of 12-24 mm radius,
 # 85 mm apart, none within 0.15 m of the start or goal, in the 2 m x 1 m tank).
 import random, math, sys

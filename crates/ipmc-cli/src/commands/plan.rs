@@ -57,7 +57,7 @@ pub const CSV_COLUMNS: [&str; 5] = [
 
 Inside the tethered vehicle's envelope the Table 7.1 map is refused (exit status 1, with the
 reason: within the turning limits no path holds its course offsets from the bias-free heading
-no longer than the vehicle can; docs/planning.md, \"the hold rule\").
+no longer than the vehicle can; docs/planning-evidence.md, \"the hold rule\").
 Put MAP before --track: a bare --track takes the embedded default vehicle (Tables 4.1-4.3).
 Tracking defaults come from the map's `tracking:` section (mode: los, lookahead_m: 0.01, 0.02 at the goal).
 A collision of the actual path is reported as a warning; it does not change the exit status.

@@ -8,7 +8,7 @@
 //! leaves, the loop drives the bias to its limit, the controller's allocation cuts the
 //! amplitude down to its reserve, and at that amplitude the course establishes only the
 //! lead of the bias-limit amplitude's established turns: on the tethered vehicle the head
-//! then turns but the course does not follow, and the vehicle crawls (docs/planning.md,
+//! then turns but the course does not follow, and the vehicle crawls (docs/planning-evidence.md,
 //! obstacles-100). So the offset that can be held for any length of time is
 //!
 //!   steady = the largest established course lead at the amplitude left at the bias

@@ -57,7 +57,7 @@ pub struct TurnLimitsConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub head_lead: Option<super::head_lead::HeadLeadConfig>,
     /// How long the closed loop holds a course offset beyond the steady hold (the
-    /// course lead at the amplitude left at the bias limit; docs/planning.md). Default:
+    /// course lead at the amplitude left at the bias limit; docs/planning-evidence.md). Default:
     /// none (a bias step's lead is held for any length of time).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hold: Option<super::hold::HoldConfig>,

@@ -235,7 +235,7 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
             }
             let dpsi = wrap_angle(cand.heading_rad - pose.heading_rad);
             // A step that holds the course offset longer than the vehicle can is not
-            // admissible (the hold rule, docs/planning.md).
+            // admissible (the hold rule, docs/planning-evidence.md).
             let Some(held_after) = advance_held(world.held(), &held, dpsi, dr) else {
                 continue;
             };

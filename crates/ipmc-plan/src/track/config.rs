@@ -68,7 +68,7 @@ pub struct TrackingConfig {
     /// settles at `e = Delta tan(lead)`. On the random tuning maps
     /// (`scenarios/maps/tuning/`) the lead reached 20 deg, so 0.02 m left the centre of
     /// mass 4.3-4.6 mm off the path, most of the 5 mm clearance margin; 0.01 m halves
-    /// that (docs/planning.md, "held-out check"). 1 mm off the path turns the heading
+    /// that (docs/planning-evidence.md, "held-out check"). 1 mm off the path turns the heading
     /// reference by 5.7 deg, and the offset decays with `Delta / v` = 1.5-2 s at 5-7 mm/s.
     #[serde(default = "default_lookahead_m")]
     pub lookahead_m: f64,

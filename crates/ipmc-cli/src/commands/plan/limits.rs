@@ -32,7 +32,7 @@ pub(super) fn turn_limits(vehicle: &str, e: &Envelope) -> TurnLimitsConfig {
     }
 }
 
-/// The hold rule from the envelope (docs/planning.md): the steady hold is the largest
+/// The hold rule from the envelope (docs/planning-evidence.md): the steady hold is the largest
 /// established course lead at the amplitude the controller leaves at its bias limit (its
 /// amplitude reserve, raised to the grid's smallest amplitude: the envelope measures no
 /// lower one); the allowance above it decays with the course lag at cruise (the head
