@@ -117,6 +117,19 @@ impl Scenario {
             .clone()
             .unwrap_or_else(|| self.source.clone())
     }
+
+    /// Builds the controller `cfg` (the scenario's own `controller:` or another), its
+    /// plant files (`plant: file.yaml`) read relative to the scenario's folder.
+    pub fn build_controller(
+        &self,
+        cfg: &ipmc_control::ControllerConfig,
+    ) -> anyhow::Result<Box<dyn ipmc_control::Controller>> {
+        use ipmc_control::plant::{LinearPlant, LinearPlantConfig};
+        cfg.build_with("controller", |path: &Path| {
+            let plant: LinearPlantConfig = crate::yaml::load_yaml(&self.base_dir.join(path))?;
+            Ok::<_, anyhow::Error>(LinearPlant::from_config(&plant, "controller.plant")?)
+        })
+    }
 }
 
 /// Loads a scenario from `path` (or the embedded default), applies `--set key.path=value`

@@ -15,8 +15,7 @@ use ipmc_control::{ControlError, ControllerConfig};
 use ipmc_model::effects::{build_effects, wrap_source, BuildContext, EffectConfig};
 use ipmc_model::sim::Simulator;
 use ipmc_model::solver::SolverOptions;
-use ipmc_model::{ModelConfig, SineDrive, VoltageSource};
-use std::sync::Arc;
+use ipmc_model::ModelConfig;
 
 const V_REF: f64 = 5e-3;
 
@@ -64,12 +63,7 @@ fn closed_loop_on(
         },
     )
     .unwrap();
-    let drive: Arc<dyn VoltageSource> = Arc::new(SineDrive {
-        amplitude_v: 0.0,
-        bias_v: 0.0,
-        frequency_hz: 2.0,
-        limit_v: 5.0,
-    });
+    let drive = SimVehicle::rest_drive(5.0);
     let drive = wrap_source(&effects, drive);
     // The former tolerances (rtol 1e-6, max step 0.01 s), not the default accuracy target:
     // the decoupler designed from the printed plant drives the amplitude around a limit
@@ -209,12 +203,7 @@ fn decoupler_designed_from_the_identified_plant() {
     )
     .unwrap();
     println!("{}", c.design().describe());
-    let drive = Arc::new(SineDrive {
-        amplitude_v: 0.0,
-        bias_v: 0.0,
-        frequency_hz: 2.0,
-        limit_v: 5.0,
-    });
+    let drive = SimVehicle::rest_drive(5.0);
     let sim = Simulator::new(&model, vec![], &solver, drive).unwrap();
     let mut vehicle = SimVehicle::new(sim, 5.0);
     let r = ReferenceSchedule::speed_and_heading_step(V_REF, 0.0, 10f64.to_radians(), 15.0);

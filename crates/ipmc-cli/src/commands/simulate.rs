@@ -84,22 +84,15 @@ fn run_closed_loop(
     effects: Vec<Arc<dyn ipmc_model::effects::Effect>>,
 ) -> anyhow::Result<ExitCode> {
     use ipmc_control::closed_loop::{self, SimVehicle};
-    use ipmc_control::plant::{LinearPlant, LinearPlantConfig};
     use ipmc_control::reference::ReferenceSchedule;
     let ctrl_cfg = sc.file.controller.as_ref().expect("checked by the caller");
-    let mut controller = ctrl_cfg
-        .build_with("controller", |path: &std::path::Path| {
-            let full = sc.base_dir.join(path);
-            let cfg: LinearPlantConfig = crate::yaml::load_yaml(&full)?;
-            Ok::<LinearPlant, anyhow::Error>(LinearPlant::from_config(&cfg, "controller.plant")?)
-        })
-        .with_context(|| {
-            format!(
-                "{}: the `controller:` section (kind: {}) cannot be built",
-                sc.source,
-                ctrl_cfg.kind()
-            )
-        })?;
+    let mut controller = sc.build_controller(ctrl_cfg).with_context(|| {
+        format!(
+            "{}: the `controller:` section (kind: {}) cannot be built",
+            sc.source,
+            ctrl_cfg.kind()
+        )
+    })?;
     if let ipmc_control::ControllerConfig::Mrac(m) = ctrl_cfg {
         let period_s = sc.file.closed_loop.control_period_s;
         // The seed's unnormalized law (eq 8.40) is unstable sampled slower than about
@@ -113,15 +106,9 @@ fn run_closed_loop(
     }
     let reference = ReferenceSchedule::from_config(&sc.file.reference, "reference")?;
     let limit_v = sc.file.input.limit_v();
-    let start: Arc<dyn VoltageSource> = Arc::new(ipmc_model::SineDrive {
-        amplitude_v: 0.0,
-        bias_v: 0.0,
-        frequency_hz: 2.0,
-        limit_v,
-    });
     // Every drive the controller installs goes through the effects that wrap the voltage
     // source (pwm_drive), the first one included; the other effects act in the simulator.
-    let start = ipmc_model::effects::wrap_source(&effects, start);
+    let start = ipmc_model::effects::wrap_source(&effects, SimVehicle::rest_drive(limit_v));
     let sim = Simulator::new(&sc.model, effects.clone(), &sc.file.solver, start)?;
     let mut vehicle = SimVehicle::with_effects(sim, limit_v, effects);
     let dt_out = 1.0 / sc.file.output.sample_rate_hz;

@@ -45,6 +45,17 @@ impl SimVehicle {
         }
     }
 
+    /// The drive before the controller's first command: no voltage (the 2 Hz of the
+    /// ch 5 loops, saturated at `limit_v` like every drive installed later).
+    pub fn rest_drive(limit_v: f64) -> Arc<dyn VoltageSource> {
+        Arc::new(SineDrive {
+            amplitude_v: 0.0,
+            bias_v: 0.0,
+            frequency_hz: 2.0,
+            limit_v,
+        })
+    }
+
     /// The drive `V = B + A sin(2 pi f t)` of a command, through the source effects.
     pub fn drive(&self, c: &Command) -> Arc<dyn VoltageSource> {
         let sine: Arc<dyn VoltageSource> = Arc::new(SineDrive {

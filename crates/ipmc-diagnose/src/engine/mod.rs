@@ -8,8 +8,9 @@
 //! when what it leaves is within the noise bound; localize the gap.
 //!
 //! The stages live in their own files: `prepare` (the record-independent simulations),
-//! `run` (one diagnosis), `batch` (which candidates are fitted in full next), `scoring` (scores, bounds, confusability), `second` (the
-//! greedy search for further effects), `ranking` (the report's ranking).
+//! `run` (one diagnosis), `batch` (which candidates are fitted in full next), `scoring`
+//! (scores, bounds, confusability), `second` (the greedy search for further effects),
+//! `ranking` (the report's ranking).
 
 use std::time::Instant;
 

@@ -11,15 +11,13 @@
 //! the fin's Kelvin-Voigt damping beside the default, so the table shows how much of the
 //! cost is that ringing rather than the number of updates.
 
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use ipmc_control::closed_loop::{self, SimVehicle};
 use ipmc_control::reference::ReferenceSchedule;
 use ipmc_model::sim::Simulator;
-use ipmc_model::VoltageSource;
 
-use super::thread_cpu_time;
+use super::timed;
 use crate::scenario;
 
 /// The closed loop benchmarked: ch 5's proportional speed and heading laws.
@@ -66,38 +64,24 @@ pub fn measure(damping_s: &[f64], done: &mut dyn FnMut()) -> anyhow::Result<Vec<
             .controller
             .as_ref()
             .expect("control-ch5.yaml has a controller");
-        let mut controller = ctrl_cfg.build_with("controller", |path: &std::path::Path| {
-            Err::<ipmc_control::plant::LinearPlant, _>(anyhow::anyhow!(
-                "the benchmark's controller needs no plant file, got {}",
-                path.display()
-            ))
-        })?;
+        let mut controller = sc.build_controller(ctrl_cfg)?;
         let reference = ReferenceSchedule::from_config(&sc.file.reference, "reference")?;
         let limit_v = sc.file.input.limit_v();
-        let rest: Arc<dyn VoltageSource> = Arc::new(ipmc_model::SineDrive {
-            amplitude_v: 0.0,
-            bias_v: 0.0,
-            frequency_hz: 2.0,
-            limit_v,
-        });
+        let rest = SimVehicle::rest_drive(limit_v);
         let sim = Simulator::new(&sc.model, vec![], &sc.file.solver, rest)?;
         let mut vehicle = SimVehicle::new(sim, limit_v);
-        let cpu0 = thread_cpu_time();
-        let start = Instant::now();
-        let record = closed_loop::run(
-            &mut vehicle,
-            controller.as_mut(),
-            &reference,
-            &sc.file.closed_loop,
-            DURATION_S,
-            &mut |_, _, _| {},
-        )
-        .map_err(|e| anyhow::anyhow!("closed loop with fin damping {d} s: {e}"))?;
-        let wall = start.elapsed();
-        let cpu = match (cpu0, thread_cpu_time()) {
-            (Some(a), Some(b)) => b.saturating_sub(a),
-            _ => wall,
-        };
+        let (record, wall, cpu) = timed(|| {
+            closed_loop::run(
+                &mut vehicle,
+                controller.as_mut(),
+                &reference,
+                &sc.file.closed_loop,
+                DURATION_S,
+                &mut |_, _, _| {},
+            )
+        });
+        let record =
+            record.map_err(|e| anyhow::anyhow!("closed loop with fin damping {d} s: {e}"))?;
         let late: Vec<f64> = record
             .window(DURATION_S - 60.0, DURATION_S + 1.0)
             .map(|s| s.measurement.speed_mps)
@@ -110,7 +94,7 @@ pub fn measure(damping_s: &[f64], done: &mut dyn FnMut()) -> anyhow::Result<Vec<
             rhs: s.rhs_evals,
             updates: (DURATION_S / sc.file.closed_loop.control_period_s).round() as usize,
             wall,
-            cpu,
+            cpu: cpu.unwrap_or(wall),
             late_speed_mps: late.iter().sum::<f64>() / late.len().max(1) as f64,
         });
         done();

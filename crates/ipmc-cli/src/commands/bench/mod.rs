@@ -198,23 +198,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 if crate::shutdown::requested() {
                     break 'settings;
                 }
-                let cpu0 = thread_cpu_time();
-                let start = Instant::now();
-                let run = sim::run(
-                    &cfg,
-                    vec![],
-                    solver,
-                    Arc::new(base.file.input.clone()),
-                    args.duration,
-                    base.file.output.sample_rate_hz,
-                    &mut |_| {},
-                )
-                .map_err(|e| anyhow::anyhow!("n = {n}, rtol {rtol:e}: {e}"))?;
-                let wall = start.elapsed();
-                let cpu = match (cpu0, thread_cpu_time()) {
-                    (Some(a), Some(b)) => Some(b.saturating_sub(a)),
-                    _ => None,
-                };
+                let (run, wall, cpu) = timed(|| {
+                    sim::run(
+                        &cfg,
+                        vec![],
+                        solver,
+                        Arc::new(base.file.input.clone()),
+                        args.duration,
+                        base.file.output.sample_rate_hz,
+                        &mut |_| {},
+                    )
+                });
+                let run = run.map_err(|e| anyhow::anyhow!("n = {n}, rtol {rtol:e}: {e}"))?;
                 let m = Measured { wall, cpu, run };
                 if best
                     .as_ref()
@@ -386,6 +381,15 @@ fn run_closed_loop(base: &scenario::Scenario) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `f`'s result, its wall time and the calling thread's CPU time over it (`None` where
+/// the platform has no thread clock).
+pub(crate) fn timed<T>(f: impl FnOnce() -> T) -> (T, Duration, Option<Duration>) {
+    let (w, c) = (Instant::now(), thread_cpu_time());
+    let out = f();
+    let cpu = c.and_then(|c| Some(thread_cpu_time()?.saturating_sub(c)));
+    (out, w.elapsed(), cpu)
 }
 
 /// CPU time consumed by the calling thread, from Linux's

@@ -9,14 +9,14 @@
 //! table is also the evidence for the calibration of `Accuracy::tolerances`.
 
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use ipmc_model::dynamics::Sample;
 use ipmc_model::sim;
 use ipmc_model::solver::{Accuracy, Method, SolverOptions, SolverStats};
 use ipmc_model::ModelConfig;
 
-use super::thread_cpu_time;
+use super::timed;
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use crate::svg::{Figure, Plot, Scale, Series};
@@ -160,23 +160,18 @@ fn timed_run(
     solver: &SolverOptions,
     duration_s: f64,
 ) -> anyhow::Result<(sim::Run, Duration)> {
-    let cpu0 = thread_cpu_time();
-    let start = Instant::now();
-    let run = sim::run(
-        cfg,
-        vec![],
-        solver,
-        Arc::new(sc.file.input.clone()),
-        duration_s,
-        sc.file.output.sample_rate_hz,
-        &mut |_| {},
-    )?;
-    let wall = start.elapsed();
-    let cpu = match (cpu0, thread_cpu_time()) {
-        (Some(a), Some(b)) => b.saturating_sub(a),
-        _ => wall,
-    };
-    Ok((run, cpu))
+    let (run, wall, cpu) = timed(|| {
+        sim::run(
+            cfg,
+            vec![],
+            solver,
+            Arc::new(sc.file.input.clone()),
+            duration_s,
+            sc.file.output.sample_rate_hz,
+            &mut |_| {},
+        )
+    });
+    Ok((run?, cpu.unwrap_or(wall)))
 }
 
 /// Runs every setting for every element count against its reference; after Ctrl-C or

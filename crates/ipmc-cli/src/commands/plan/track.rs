@@ -98,14 +98,7 @@ pub fn run_tracking(
         .controller
         .clone()
         .unwrap_or_else(|| ControllerConfig::Pi(Default::default()));
-    let inner = ctrl_cfg.build_with("controller", |p: &Path| {
-        let full = sc.base_dir.join(p);
-        let cfg: ipmc_control::plant::LinearPlantConfig = crate::yaml::load_yaml(&full)?;
-        Ok::<_, anyhow::Error>(ipmc_control::plant::LinearPlant::from_config(
-            &cfg,
-            "controller.plant",
-        )?)
-    })?;
+    let inner = sc.build_controller(&ctrl_cfg)?;
     let controller_name = inner.name().to_string();
     let schedule = ReferenceSchedule::from_samples(
         refs.iter()
@@ -130,12 +123,7 @@ pub fn run_tracking(
     y0[1] = start.y_m;
     y0[2] = start.heading_rad;
     let limit_v = sc.file.input.limit_v();
-    let rest = Arc::new(ipmc_model::SineDrive {
-        amplitude_v: 0.0,
-        bias_v: 0.0,
-        frequency_hz: 2.0,
-        limit_v,
-    });
+    let rest = SimVehicle::rest_drive(limit_v);
     let sim = ipmc_model::sim::Simulator::from_state(model, &sc.file.solver, rest, 0.0, &y0)?;
 
     let shared = Arc::new(Mutex::new(Shared {

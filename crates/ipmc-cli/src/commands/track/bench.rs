@@ -12,15 +12,7 @@ use std::time::{Duration, Instant};
 use ipmc_track::synth::{CameraRig, Renderer, Scene};
 use ipmc_track::{Frame, Tracker, TrackerConfig};
 
-use crate::commands::bench::thread_cpu_time;
-
-/// Wall and CPU time of `f`.
-fn timed<T>(f: impl FnOnce() -> T) -> (T, Duration, Option<Duration>) {
-    let (w, c) = (Instant::now(), thread_cpu_time());
-    let out = f();
-    let cpu = c.and_then(|c| Some(thread_cpu_time()?.saturating_sub(c)));
-    (out, w.elapsed(), cpu)
-}
+use crate::commands::bench::{thread_cpu_time, timed};
 
 /// `ipmc track bench` arguments.
 #[derive(Debug, clap::Args)]
