@@ -323,19 +323,27 @@ fn exercised(kind: EffectKind) -> EffectConfig {
     c
 }
 
+/// Asserts that the power of the non-conservative forces is never positive (beyond
+/// `1e-7` of the balance's scale) at `n` random states of `model`.
+fn assert_dissipates(model: &mut VehicleModel, rng: &mut Rng, n: usize, label: &str) {
+    for _ in 0..n {
+        let y = random_state(model, rng);
+        let (p, scale) = energy_rate(model, &y);
+        assert!(p <= 1e-7 * scale, "{label}: power {p:e} W");
+    }
+}
+
 #[test]
 fn base_model_dissipates_in_water() {
     for kind in [ModelKind::Vehicle, ModelKind::Cantilever] {
         let mut model = build(&in_water(kind), &[]);
         let mut rng = Rng(3);
-        for _ in 0..64 {
-            let y = random_state(&model, &mut rng);
-            let (p, scale) = energy_rate(&mut model, &y);
-            assert!(
-                p <= 1e-7 * scale,
-                "{kind:?}: fluid and damping power {p:e} W"
-            );
-        }
+        assert_dissipates(
+            &mut model,
+            &mut rng,
+            64,
+            &format!("{kind:?}: fluid and damping"),
+        );
         // The Kelvin-Voigt term a user with a measured loss factor switches on (off by
         // default): alone, without the fluid, and with it, its power is never positive.
         for medium in [Medium::Air, Medium::Water] {
@@ -343,14 +351,8 @@ fn base_model_dissipates_in_water() {
             cfg.medium = Some(medium);
             cfg.fin.internal_damping_s = 0.002;
             let mut model = build(&cfg, &[]);
-            for _ in 0..32 {
-                let y = random_state(&model, &mut rng);
-                let (p, scale) = energy_rate(&mut model, &y);
-                assert!(
-                    p <= 1e-7 * scale,
-                    "{kind:?} in {medium:?}, eta/E = 0.002 s: power {p:e} W"
-                );
-            }
+            let label = format!("{kind:?} in {medium:?}, eta/E = 0.002 s");
+            assert_dissipates(&mut model, &mut rng, 32, &label);
         }
         // Without drag and damping the balance closes: the energy rate is zero.
         let mut model = build(&conservative(kind), &[]);
