@@ -209,6 +209,50 @@ fn los_sideslip_offset_no_longer_touches_rock_54_on_tuning_map_44() {
 }
 
 #[test]
+fn head_lead_held_at_the_bias_limit_no_longer_touches_rock_9_on_tuning_map_77() {
+    // Regression (tuning map, not held-out): the plan turned to +21 deg and held it for
+    // 0.15 m; the heading loop's bias sat at its 4 V limit from 58 s to 110 s with the
+    // amplitude at its 1 V reserve, the head 11 deg ahead of its course the whole time
+    // (head at 32 deg, course at 21: the envelope's largest established lead minus the
+    // 20.6 deg steady hold), while the swept body assumed only the turn-in lead decaying
+    // over 59 mm; the centre of mass stayed within 4.1 mm of the path but the rear of the
+    // body touched 'rock 9' from 87 s (198 poses). The planner now sweeps the body over
+    // the lead held at the bias limit: the goal is reached with the body clear (parry2d,
+    // original obstacles).
+    let map = "tuning/random-60-seed-77.yaml";
+    let (o, out) = outcome(map, None);
+    assert!(o.passes(), "{}", describe(map, "tethered", &o));
+    match o {
+        Outcome::Tracked {
+            body_clearance_m, ..
+        } => assert!(body_clearance_m > 0.0, "{body_clearance_m}"),
+        other => panic!("{other:?}\n{}", String::from_utf8_lossy(&out.stdout)),
+    }
+}
+
+#[test]
+fn tuning_map_55_rock_33_contact_is_refused_up_front() {
+    // Regression (tuning map): admitted with a brief 24 deg swerve near the start and a
+    // -21 deg hold past 'rock 33', flown with the bias at its limit and the head 15-20
+    // deg ahead of its course; the body touched 'rock 33' at 71.5 s (7 poses). With the
+    // lead held at the bias limit in the swept body, and the searches counting the part
+    // of a lattice arc beyond the steady hold, no path within the margin is left: refused
+    // before tracking, with the reason.
+    let (o, out) = outcome("tuning/random-60-seed-55.yaml", None);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    match &o {
+        Outcome::Refused(r) => {
+            assert!(r.contains("no path found"), "{r}");
+            assert!(
+                stderr.contains("lead it keeps while a course offset is held"),
+                "{stderr}"
+            );
+        }
+        other => panic!("{other:?}\n{}", String::from_utf8_lossy(&out.stdout)),
+    }
+}
+
+#[test]
 #[ignore = "the full matrix, about 20 s: --ignored --nocapture"]
 fn plan_proof_matrix() {
     let maps = [

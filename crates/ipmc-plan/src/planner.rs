@@ -101,7 +101,7 @@ pub fn plan(world: &World, cfg: &PlannerConfig) -> Result<PlanReport, PlanError>
     let end = path.end();
     // The planned body's clearance, swept over the head's lead and wobble when known.
     let ranges = world.path_yaw_ranges(&path);
-    let start_range = crate::map::yaw_range(world.head_lead(), &Default::default(), 0.0);
+    let start_range = crate::map::yaw_range(world.head_lead(), &Default::default(), 0.0, [0.0; 2]);
     let clearance_m = path
         .samples
         .iter()

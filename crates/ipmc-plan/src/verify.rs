@@ -34,7 +34,7 @@ pub fn verify_path(world: &World, path: &Path) -> Result<(), PlanError> {
     // The body's yaw over each step: along the tangent, or swept over the head's lead
     // and wobble when the envelope gives them (the same ranges the searches tested).
     let ranges = world.path_yaw_ranges(path);
-    let start_range = crate::map::yaw_range(world.head_lead(), &Default::default(), 0.0);
+    let start_range = crate::map::yaw_range(world.head_lead(), &Default::default(), 0.0, [0.0; 2]);
     for (k, s) in path.samples.iter().enumerate() {
         let yaw = if k == 0 { start_range } else { ranges[k - 1] };
         if let Some(hit) = world.pose_hit_yaw(&s.pose, yaw) {

@@ -16,7 +16,7 @@ mod report;
 mod svg;
 mod track;
 
-use limits::{amplitude_reserve_v, head_lead, hold, tail_first_note, turn_limits};
+use limits::{amplitude_reserve_v, head_lead, held_lead, hold, tail_first_note, turn_limits};
 use report::{bench, located, print_report, print_schedule, write_csv};
 
 use std::path::{Path, PathBuf};
@@ -264,6 +264,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         limits.head_lead = head_lead(&map, &loaded.envelope);
         let reserve_v = amplitude_reserve_v(scenario.as_ref().unwrap_or(&vehicle_sc));
         limits.hold = hold(&loaded.envelope, reserve_v, limits.head_lead.as_ref());
+        if let (Some(h), Some(l)) = (&limits.hold, limits.head_lead.as_mut()) {
+            held_lead(&loaded.envelope, h, l);
+        }
         if let Some(h) = &limits.hold {
             println!(
                 "hold:          a course offset from the bias-free heading of {:.1} deg for good (the established course lead at the {:.1} V amplitude left at the bias limit), more up to a bias step's lead only for a while (decaying with the course lag, {:.1} s; envelope)",
@@ -473,9 +476,17 @@ fn narrower_than_margin(map: &MapConfig, world: &World, budget: bool) -> Option<
     let r = plan(&w, &map.planner).ok()?;
     let swept = world.head_lead().map_or(String::new(), |h| {
         format!(
-            ", the body swept over the head's lead into the turns (up to {:.1} deg at the tightest turn, +/-{:.1} deg wobble)",
+            ", the body swept over the head's lead into the turns (up to {:.1} deg at the tightest turn, +/-{:.1} deg wobble){}",
             h.lead_for(v.max_curvature_per_m()).to_degrees(),
-            h.wobble_rad.to_degrees()
+            h.wobble_rad.to_degrees(),
+            if h.limit_lead_rad > 0.0 {
+                format!(
+                    " and over the lead it keeps while a course offset is held (up to {:.1} deg with the bias at its limit)",
+                    h.limit_lead_rad.to_degrees()
+                )
+            } else {
+                String::new()
+            }
         )
     });
     Some(format!(

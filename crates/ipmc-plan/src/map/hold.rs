@@ -125,6 +125,17 @@ pub struct HeldModel {
 }
 
 impl HeldModel {
+    /// The offset after a piece of `ds_m` that turns the heading by `dpsi_rad`, from
+    /// `offset_rad`: the first-order catch-up `o' = o exp(-ds / catch_up) + dpsi`.
+    pub fn offset_after(&self, offset_rad: f64, dpsi_rad: f64, ds_m: f64) -> f64 {
+        let a = if self.catch_up_m.is_finite() {
+            (-ds_m / self.catch_up_m).exp()
+        } else {
+            1.0
+        };
+        offset_rad * a + dpsi_rad
+    }
+
     /// Whether an offset `offset_rad` held `above_m` beyond the steady hold is flyable at
     /// some frontier speed.
     pub fn allows(&self, offset_rad: f64, above_m: f64) -> bool {
@@ -166,16 +177,18 @@ pub fn advance_held(
     let Some(m) = model else {
         return Some(*st);
     };
-    let a = if m.catch_up_m.is_finite() {
-        (-ds_m / m.catch_up_m).exp()
-    } else {
-        1.0
-    };
-    let o = st.offset_rad * a + dpsi_rad;
-    let above_m = if o.abs() > m.steady_rad && st.offset_rad.abs() > m.steady_rad {
+    let o = m.offset_after(st.offset_rad, dpsi_rad, ds_m);
+    // A piece that crosses the steady hold counts its part beyond it (the offset changes
+    // about linearly along a piece): a 20-40 mm lattice arc that ends beyond the hold has
+    // already held the offset there for most of its length, which the schedule's samples
+    // see (without this, tuning maps 11, 44 and 55 got paths the schedule refused).
+    let (o0, o1) = (st.offset_rad.abs(), o.abs());
+    let above_m = if o1 <= m.steady_rad {
+        0.0
+    } else if o0 > m.steady_rad {
         st.above_m + ds_m
     } else {
-        0.0
+        ds_m * (o1 - m.steady_rad) / (o1 - o0)
     };
     m.allows(o, above_m).then_some(HeldState {
         offset_rad: o,
@@ -244,6 +257,10 @@ mod tests {
             advance_held(Some(&m), &low, 0.0, 10.0).unwrap().above_m,
             0.0
         );
+        // A piece that crosses the steady hold counts its part beyond it: 0 -> 0.4 rad
+        // over 20 mm is beyond 0.3 rad for its last quarter, 5 mm.
+        let crossed = advance_held(Some(&m), &HeldState::default(), 0.4, 0.02).unwrap();
+        assert!((crossed.above_m - 0.005).abs() < 1e-12, "{crossed:?}");
         // No model, no limit.
         assert!(advance_held(None, &HeldState::default(), 3.0, 0.005).is_some());
     }

@@ -90,11 +90,13 @@ pub struct GreedyResult {
 
 /// Whether a forward arc of length `len` and curvature `kappa` from `start` is free,
 /// checked in pieces of about `piece` metres.
-/// `lead` is the head's lead over its course at `start` (see `HeadLead`).
+/// `lead` is the head's lead over its course at `start` (see `HeadLead`), `held_rad` the
+/// held course offset there (kept over the arc: a look-ahead, not part of the path).
 pub(crate) fn arc_free(
     world: &World,
     start: &Pose,
     lead: &LeadState,
+    held_rad: f64,
     kappa: f64,
     len: f64,
     piece: f64,
@@ -109,7 +111,7 @@ pub(crate) fn arc_free(
     let mut st = *lead;
     for _ in 0..n {
         let next = advance_arc(&prev, kappa, ds);
-        let yaw = yaw_range(model, &st, kappa);
+        let yaw = yaw_range(model, &st, kappa, [held_rad; 2]);
         if world.step_hit_yaw(&prev, &next, ds, yaw).is_some() {
             return false;
         }
@@ -240,7 +242,12 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
                 continue;
             };
             let k_step = dpsi / dr;
-            let yaw = yaw_range(model, &lead, k_step);
+            let yaw = yaw_range(
+                model,
+                &lead,
+                k_step,
+                [held.offset_rad, held_after.offset_rad],
+            );
             if world.step_hit_yaw(&pose, cand, dr, yaw).is_some() {
                 continue;
             }
@@ -251,7 +258,17 @@ pub fn greedy_search(world: &World, cfg: &PlannerConfig) -> GreedyResult {
                 let piece = 2.0 * dr;
                 let free = [0.0, 0.5 * kappa, -0.5 * kappa, kappa, -kappa]
                     .iter()
-                    .any(|&k| arc_free(world, cand, &lead_after, k, la, piece));
+                    .any(|&k| {
+                        arc_free(
+                            world,
+                            cand,
+                            &lead_after,
+                            held_after.offset_rad,
+                            k,
+                            la,
+                            piece,
+                        )
+                    });
                 if !free {
                     continue;
                 }

@@ -273,7 +273,10 @@ pub fn hybrid_astar(
                 continue;
             };
             let end = (0..sub).fold(node.pose, |p, _| advance_arc(&p, kappa, ds));
-            if !primitive_free(world, &node.pose, &end, &node.lead, kappa, sub, ds) {
+            let held_rad = [node.held.offset_rad, held.offset_rad];
+            if !primitive_free(
+                world, &node.pose, &end, &node.lead, held_rad, kappa, sub, ds,
+            ) {
                 continue;
             }
             let p = end;
@@ -326,19 +329,22 @@ pub fn hybrid_astar(
 ///
 /// With the head's lead, every sub-step's yaw range lies within the arc's
 /// (`HeadLead::advance` never exceeds `HeadLead::range`), so the whole-arc region uses the
-/// arc's range and its margin adds the sub-step's term for that range's width.
+/// arc's range and its margin adds the sub-step's term for that range's width. The held
+/// course offset along the arc lies between its ends (`held_rad`): both ranges use them.
+#[allow(clippy::too_many_arguments)]
 fn primitive_free(
     world: &World,
     start: &Pose,
     end: &Pose,
     lead: &LeadState,
+    held_rad: [f64; 2],
     kappa: f64,
     sub: usize,
     ds: f64,
 ) -> bool {
     let r = world.problem.vehicle.length_m;
     let model = world.head_lead();
-    let yaw = yaw_range(model, lead, kappa);
+    let yaw = yaw_range(model, lead, kappa, held_rad);
     let dth = kappa.abs() * ds;
     let w = yaw.width_rad();
     let fine_margin = (ds * dth + r * dth * dth + r * w * w) / 8.0;
@@ -352,7 +358,7 @@ fn primitive_free(
     for _ in 0..sub {
         let q = advance_arc(&p, kappa, ds);
         if world
-            .step_hit_yaw(&p, &q, ds, yaw_range(model, &st, kappa))
+            .step_hit_yaw(&p, &q, ds, yaw_range(model, &st, kappa, held_rad))
             .is_some()
         {
             return false;
@@ -392,6 +398,7 @@ fn dubins_shot(
             // The curvature as the verification sees it: heading change over arc length.
             let dpsi = crate::geometry::wrap_angle(p.heading_rad - prev.heading_rad);
             let k = dpsi / ds;
+            let before = held.offset_rad;
             match advance_held(world.held(), &held, dpsi, ds) {
                 Some(h) => held = h,
                 None => {
@@ -400,7 +407,12 @@ fn dubins_shot(
                 }
             }
             if world
-                .step_hit_yaw(&prev, &p, ds, yaw_range(model, &st, k))
+                .step_hit_yaw(
+                    &prev,
+                    &p,
+                    ds,
+                    yaw_range(model, &st, k, [before, held.offset_rad]),
+                )
                 .is_some()
             {
                 ok = false;

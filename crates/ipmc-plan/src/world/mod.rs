@@ -80,20 +80,25 @@ impl World {
             .and_then(|t| t.held.as_ref())
     }
 
-    /// The yaw range of every step of `path` (the lead entering it and the step's own),
-    /// and the range at every sample (that of the step ending there; the start's with
-    /// no lead but the wobble).
+    /// The yaw range of every step of `path` (the lead entering it and the step's own,
+    /// and the lead held at the step's held course offsets, recomputed with the searches'
+    /// catch-up), and the range at every sample (that of the step ending there; the
+    /// start's with no lead but the wobble).
     pub fn path_yaw_ranges(&self, path: &crate::Path) -> Vec<crate::map::YawRange> {
         use crate::map::{advance_lead, yaw_range, LeadState};
         let lead = self.head_lead();
+        let held = self.held();
         let mut st = LeadState::default();
+        let mut offset = 0.0;
         let mut out = Vec::with_capacity(path.samples.len().saturating_sub(1));
         for w in path.samples.windows(2) {
             let ds = w[1].s_m - w[0].s_m;
             let dth = crate::geometry::wrap_angle(w[1].pose.heading_rad - w[0].pose.heading_rad);
             let kappa = if ds > 0.0 { dth / ds } else { 0.0 };
-            out.push(yaw_range(lead, &st, kappa));
+            let next = held.map_or(0.0, |m| m.offset_after(offset, dth, ds));
+            out.push(yaw_range(lead, &st, kappa, [offset, next]));
             st = advance_lead(lead, &st, kappa, ds);
+            offset = next;
         }
         out
     }

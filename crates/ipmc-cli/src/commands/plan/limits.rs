@@ -123,7 +123,28 @@ pub(super) fn head_lead(map: &MapConfig, e: &Envelope) -> Option<HeadLeadConfig>
         slip_time_s: max(&|t| (t.sideslip_rad / t.yaw_rate_rad_s).abs()),
         steady_slip_rad: max(&|t| t.sideslip_rad.abs()),
         wobble_rad: turns.iter().map(|t| t.yaw_wobble_rad).fold(0.0, f64::max),
+        limit_lead_rad: 0.0,
+        limit_offset_rad: 0.0,
     })
+}
+
+/// The head's lead over its course while the bias sits at its limit, from the envelope
+/// and the hold rule (docs/planning-evidence.md, "the lead held at the bias limit"): at the
+/// limit the head turns as far as a bias step takes it, the largest established course
+/// lead of the envelope (a step's lead, 32 deg on the tethered vehicle), while the course
+/// holds only the steady level (20.6 deg), so the body yaws the difference beyond its
+/// course, on the side of the held offset, reached at the steady level. Sets
+/// `limit_lead_rad` and `limit_offset_rad` of `lead`.
+pub(super) fn held_lead(e: &Envelope, hold: &HoldConfig, lead: &mut HeadLeadConfig) {
+    let largest = e
+        .points
+        .iter()
+        .map(|p| p.turn)
+        .filter(|t| t.bias_v != 0.0 && t.lead_time_s.is_some() && t.sideslip_rad.abs() < 0.3)
+        .map(|t| t.course_lead_rad().abs())
+        .fold(0.0, f64::max);
+    lead.limit_lead_rad = (largest - hold.steady_rad).max(0.0);
+    lead.limit_offset_rad = hold.steady_rad;
 }
 
 /// Why an envelope may have no turn at speed: the straight strokes' course points away

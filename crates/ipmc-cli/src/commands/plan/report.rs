@@ -74,6 +74,13 @@ pub(super) fn print_report(map_path: &Path, map: &MapConfig, world: &World, r: &
             h.decay_m * 1e3,
             h.wobble_rad.to_degrees()
         );
+        if h.limit_lead_rad > 0.0 {
+            println!(
+                "               and, while a course offset is held, the head's lead at the bias limit: {:.1} deg (the largest established lead minus the {:.1} deg steady hold), in proportion to the offset up to that hold",
+                h.limit_lead_rad.to_degrees(),
+                h.limit_offset_rad.to_degrees()
+            );
+        }
     }
     println!("planner:       {}", r.path.planner.name());
     if r.path.planner != PlannerKind::Greedy {
