@@ -25,7 +25,12 @@ pub struct SimVehicle {
 
 impl SimVehicle {
     /// Wraps a simulator; `limit_v` is the saturation of the fin voltage (5 V in ch 5).
-    pub fn new(sim: Simulator, limit_v: f64) -> Self {
+    /// Every controller update jumps the voltage and rings the fin's top modes, so the
+    /// simulator's error norm weighs them down from here on
+    /// ([`Simulator::weigh_top_modes_for_closed_loop`]) unless its solver options set
+    /// `top_mode_weight`.
+    pub fn new(mut sim: Simulator, limit_v: f64) -> Self {
+        sim.weigh_top_modes_for_closed_loop();
         SimVehicle {
             sim,
             limit_v,
@@ -37,7 +42,8 @@ impl SimVehicle {
     /// `effects` (through their `wrap_source` hook; effects without one leave the drive
     /// unchanged, so the scenario's whole list can be passed). The simulator's initial
     /// source should be wrapped the same way by the caller.
-    pub fn with_effects(sim: Simulator, limit_v: f64, effects: Vec<Arc<dyn Effect>>) -> Self {
+    pub fn with_effects(mut sim: Simulator, limit_v: f64, effects: Vec<Arc<dyn Effect>>) -> Self {
+        sim.weigh_top_modes_for_closed_loop();
         SimVehicle {
             sim,
             limit_v,

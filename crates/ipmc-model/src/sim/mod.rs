@@ -4,6 +4,7 @@
 
 mod simulator;
 mod summary;
+mod top_modes;
 
 pub use simulator::{run, Run, Simulator};
 pub use summary::Summary;

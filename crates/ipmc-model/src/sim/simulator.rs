@@ -2,19 +2,24 @@
 //!
 //! Output samples are taken on a fixed grid `k / sample_rate_hz` by the integrator's dense
 //! output, so the output rate never constrains the step. Input discontinuities (a step, a
-//! schedule change, a controller update) restart the integrator there. A mass matrix that
+//! schedule change, a controller update) restart the integrator there. In closed loop the
+//! error norm weighs the fin's top modes down (`top_modes.rs`). A mass matrix that
 //! stops being positive definite is reported as a non-finite state with its time.
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use super::top_modes::top_mode_transform;
 use super::Summary;
 use crate::dynamics::{ModelConfig, Sample, VehicleModel};
 use crate::effects::Effect;
 use crate::error::ModelError;
 use crate::input::VoltageSource;
 use crate::math::DMat;
-use crate::solver::{Integrator, JacobianStructure, OdeSystem, SolverOptions, SolverStats};
+use crate::solver::{
+    Integrator, JacobianStructure, OdeSystem, SolverOptions, SolverStats,
+    CLOSED_LOOP_TOP_MODE_WEIGHT,
+};
 
 /// The cost of the vehicle model's analytic Jacobian in right-hand sides (for the
 /// Rosenbrock schemes' reuse policy).
@@ -89,7 +94,12 @@ impl Simulator {
         breakpoints.retain(|&b| b > 0.0);
         breakpoints.sort_by(f64::total_cmp);
         model.set_source(input);
-        let integrator = Integrator::new(solver, 0.0, &y0)?;
+        let mut integrator = Integrator::new(solver, 0.0, &y0)?;
+        integrator.set_error_transform(top_mode_transform(
+            &mut model,
+            solver.top_mode_above_hz,
+            solver.top_mode_weight.unwrap_or(1.0),
+        ))?;
         Ok(Self {
             scratch: vec![0.0; y0.len()],
             model,
@@ -118,7 +128,12 @@ impl Simulator {
         breakpoints.retain(|&b| b > t0_s);
         breakpoints.sort_by(f64::total_cmp);
         model.set_source(input);
-        let integrator = Integrator::new(solver, t0_s, y0)?;
+        let mut integrator = Integrator::new(solver, t0_s, y0)?;
+        integrator.set_error_transform(top_mode_transform(
+            &mut model,
+            solver.top_mode_above_hz,
+            solver.top_mode_weight.unwrap_or(1.0),
+        ))?;
         Ok(Self {
             scratch: vec![0.0; y0.len()],
             model,
@@ -150,6 +165,22 @@ impl Simulator {
     /// Integrator statistics.
     pub fn stats(&self) -> &SolverStats {
         self.integrator.stats()
+    }
+
+    /// Weighs the fin's top modes by [`CLOSED_LOOP_TOP_MODE_WEIGHT`] in the error norm
+    /// from now on, unless the solver options give `top_mode_weight` (then it stays): a
+    /// controller that replaces the drive at every update calls this. Each voltage jump
+    /// rings the beam's top modes, which hardly move the head, and the plain norm resolves
+    /// that ringing to `rtol` (`top_modes.rs`).
+    pub fn weigh_top_modes_for_closed_loop(&mut self) {
+        let o = self.integrator.options();
+        if o.top_mode_weight.is_some() {
+            return;
+        }
+        let above_hz = o.top_mode_above_hz;
+        let t = top_mode_transform(&mut self.model, above_hz, CLOSED_LOOP_TOP_MODE_WEIGHT);
+        // Built from this model's own coordinates, so it lies within its state.
+        self.integrator.install_error_transform(t);
     }
 
     /// Replaces the drive (a controller update): the integrator restarts at the current time.

@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use super::controller::{error_norm, weighted_norm, PiController};
 use super::dopri5::Dopri5;
+use super::error_transform::ErrorTransform;
 use super::rosenbrock::{AttemptFailure, Rosenbrock};
 use super::tableau::RosenbrockTableau;
 use super::{Method, OdeSystem, SolverOptions};
@@ -65,6 +66,9 @@ pub struct Integrator {
     controller: PiController,
     scheme: Scheme,
     stats: SolverStats,
+    /// Applied to the error estimate before its norm (`error_transform`); `None`: the plain
+    /// weighted RMS norm.
+    error_transform: Option<ErrorTransform>,
 }
 
 impl Integrator {
@@ -130,7 +134,33 @@ impl Integrator {
             },
             scheme,
             stats: SolverStats::default(),
+            error_transform: None,
         })
+    }
+
+    /// Measures the local error as `T e` on the transform's blocks from the next step on
+    /// (see [`ErrorTransform`]); `None` restores the plain norm.
+    pub fn set_error_transform(
+        &mut self,
+        transform: Option<ErrorTransform>,
+    ) -> Result<(), ModelError> {
+        if let Some(t) = &transform {
+            if t.extent() > self.dim {
+                return Err(ModelError::InvalidInput(format!(
+                    "the error transform reaches state entry {} of a system with {}",
+                    t.extent(),
+                    self.dim
+                )));
+            }
+        }
+        self.install_error_transform(transform);
+        Ok(())
+    }
+
+    /// [`Integrator::set_error_transform`] for a transform known to fit the state.
+    pub(crate) fn install_error_transform(&mut self, transform: Option<ErrorTransform>) {
+        debug_assert!(transform.as_ref().is_none_or(|t| t.extent() <= self.dim));
+        self.error_transform = transform;
     }
 
     /// Current time, seconds.
@@ -350,6 +380,9 @@ impl Integrator {
                     Ok(())
                 }
             };
+            if let (Ok(()), Some(t)) = (&attempt, &mut self.error_transform) {
+                t.apply(&mut self.err);
+            }
             let err = match attempt {
                 Ok(()) => error_norm(
                     &self.err,

@@ -14,12 +14,14 @@
 //!   for verification.
 //!
 //! Both use the weighted RMS error norm with `sc_i = atol + rtol max(|y_i|, |y_new_i|)`, a
-//! PI step-size controller, dense output, and report divergence (non-finite values, step
+//! PI step-size controller (in closed loop the vehicle's top beam modes weighted down in
+//! modal coordinates by an [`ErrorTransform`], `solver.top_mode_weight`), dense output, and report divergence (non-finite values, step
 //! collapse, step budget) with the time and the state. Steps allocate nothing: all work
 //! space is reserved by [`Integrator::new`].
 
 mod controller;
 mod dopri5;
+mod error_transform;
 mod integrator;
 mod jacobian;
 mod linear;
@@ -32,6 +34,7 @@ pub mod test_problems;
 #[cfg(test)]
 mod tests;
 
+pub use error_transform::ErrorTransform;
 pub use integrator::{Integrator, SolverStats};
-pub use options::{Accuracy, Method, SolverOptions, Tolerances};
+pub use options::{Accuracy, Method, SolverOptions, Tolerances, CLOSED_LOOP_TOP_MODE_WEIGHT};
 pub use system::{JacobianStructure, OdeSystem};

@@ -360,13 +360,13 @@ fn run_work_precision(args: &Args, base: &scenario::Scenario) -> anyhow::Result<
     Ok(ExitCode::SUCCESS)
 }
 
-/// `ipmc bench --closed-loop`: the default fin first (its row carries the target), then
-/// the damped fins that show what the cost is made of.
+/// `ipmc bench --closed-loop`: the settings of `closed_loop::settings`, then the tight run
+/// for the error columns.
 fn run_closed_loop(base: &scenario::Scenario) -> anyhow::Result<ExitCode> {
     crate::shutdown::install();
-    let damping = [base.model.fin.internal_damping_s, 0.0005, 0.002];
-    let progress = Progress::new(damping.len() as u64, "closed loop");
-    let rows = closed_loop::measure(&damping, &mut || progress.inc(1))?;
+    let settings = closed_loop::settings(base.model.fin.internal_damping_s);
+    let progress = Progress::new(settings.len() as u64 + 1, "closed loop");
+    let rows = closed_loop::measure(&settings, &mut || progress.inc(1))?;
     progress.finish();
     for line in closed_loop::table(&rows) {
         println!("{line}");
@@ -376,7 +376,7 @@ fn run_closed_loop(base: &scenario::Scenario) -> anyhow::Result<ExitCode> {
             anyhow::Error::new(crate::shutdown::Interrupted).context(format!(
                 "stopped after {} of {} runs; the rows above are complete",
                 rows.len(),
-                damping.len()
+                settings.len()
             )),
         );
     }

@@ -96,6 +96,8 @@ pub fn reference_solver() -> SolverOptions {
         rtol: 1e-10,
         atol: 1e-13,
         max_step_s: 2e-3,
+        // The reference resolves every mode alike: it judges the weighted runs.
+        top_mode_weight: Some(1.0),
         ..SolverOptions::default()
     }
 }

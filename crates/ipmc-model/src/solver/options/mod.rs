@@ -102,7 +102,27 @@ pub struct SolverOptions {
     /// against smaller steps. Default 20 (measured best on the fin-like reference problem,
     /// `docs/solver.md`); use 1 with an analytic Jacobian that is cheap.
     pub jacobian_max_age: usize,
+    /// The weight of the fin's top elastic modes in the error norm (dimensionless, in
+    /// (0, 1]): the local error of the beam coordinates and rates is measured in the
+    /// modes of the clamped fin at rest, and those above [`SolverOptions::top_mode_above_hz`]
+    /// count with this factor; 1 weighs every state alike (the plain norm). Default `None`:
+    /// 1 in open loop (what the accuracy targets are calibrated with) and
+    /// [`CLOSED_LOOP_TOP_MODE_WEIGHT`] where a controller replaces the drive at every
+    /// update (`Simulator::weigh_top_modes_for_closed_loop`; measured in `docs/solver.md`,
+    /// "Where the closed loop's steps go"). [`SolverOptions::tight`] and tolerance-driven
+    /// scenarios give 1.
+    pub top_mode_weight: Option<f64>,
+    /// Frequency above which a mode of the clamped fin counts as a top mode, Hz. Default
+    /// 50 (25 drive periods of the 2 Hz stroke; the fin's first two modes, about 5 and 30 Hz,
+    /// stay fully weighted, at n = 2 the 103 and 299 Hz modes are weighted down).
+    pub top_mode_above_hz: f64,
 }
+
+/// The weight of the fin's top modes where a controller updates the drive and the scenario
+/// gives no `solver.top_mode_weight`: on the ch 5 loop over 300 s (`ipmc bench
+/// --closed-loop`, tuning) 34 743 steps instead of 192 697 at the default accuracy, 0.009 mm
+/// and 3.7e-5 rad from a tight reference; checked on other loops in `docs/solver.md`.
+pub const CLOSED_LOOP_TOP_MODE_WEIGHT: f64 = 0.01;
 
 /// An accuracy target in physical units: the largest error of the vehicle's head position
 /// and heading over a 60 s run, against a tight reference. It picks the integrator's
@@ -270,6 +290,9 @@ fn default_max_steps() -> usize {
 fn default_jacobian_max_age() -> usize {
     20
 }
+fn default_top_mode_above_hz() -> f64 {
+    50.0
+}
 
 impl Default for SolverOptions {
     /// The default accuracy target, [`Accuracy::default`].
@@ -301,6 +324,10 @@ struct SolverOptionsFile {
     max_steps: usize,
     #[serde(default = "default_jacobian_max_age")]
     jacobian_max_age: usize,
+    #[serde(default)]
+    top_mode_weight: Option<f64>,
+    #[serde(default = "default_top_mode_above_hz")]
+    top_mode_above_hz: f64,
 }
 
 impl<'de> Deserialize<'de> for SolverOptions {
@@ -320,6 +347,8 @@ impl<'de> Deserialize<'de> for SolverOptions {
         o.min_step_s = f.min_step_s;
         o.max_steps = f.max_steps;
         o.jacobian_max_age = f.jacobian_max_age;
+        o.top_mode_weight = f.top_mode_weight.or(o.top_mode_weight);
+        o.top_mode_above_hz = f.top_mode_above_hz;
         Ok(o)
     }
 }
@@ -339,6 +368,8 @@ impl SolverOptions {
             min_step_s: default_min_step_s(),
             max_steps: default_max_steps(),
             jacobian_max_age: default_jacobian_max_age(),
+            top_mode_weight: None,
+            top_mode_above_hz: default_top_mode_above_hz(),
         }
     }
 
@@ -354,7 +385,7 @@ impl SolverOptions {
     }
 
     /// The tolerance-driven settings of the earlier API (rtol 1e-6, atol 1e-9, max step
-    /// 0.01 s): about 200 times tighter than the default accuracy target, for references
+    /// 0.01 s, every state weighed alike): about 200 times tighter than the default accuracy target, for references
     /// and for checks that compare against the seed's numbers to many digits.
     pub fn tight() -> Self {
         Self {
@@ -362,6 +393,7 @@ impl SolverOptions {
             rtol: default_rtol(),
             atol: default_atol(),
             max_step_s: default_max_step_s(),
+            top_mode_weight: Some(1.0),
             ..Self::default()
         }
     }
@@ -448,6 +480,22 @@ impl SolverOptions {
                 "solver.max_steps",
                 0.0,
                 "must be at least 1 (50000000 is the default)",
+            ));
+        }
+        if let Some(w) = self.top_mode_weight {
+            if !(w > 0.0 && w <= 1.0) {
+                return Err(ModelError::invalid(
+                    "solver.top_mode_weight",
+                    w,
+                    "must lie in (0, 1] (1 weighs every state alike; left out: 1 in open loop, 0.01 in closed loop)",
+                ));
+            }
+        }
+        if !(self.top_mode_above_hz.is_finite() && self.top_mode_above_hz > 0.0) {
+            return Err(ModelError::invalid(
+                "solver.top_mode_above_hz",
+                self.top_mode_above_hz,
+                "must be a positive, finite frequency in Hz (50 is the default)",
             ));
         }
         if self.jacobian_max_age == 0 {

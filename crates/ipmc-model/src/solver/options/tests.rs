@@ -97,7 +97,10 @@ fn tight_options_are_the_tolerance_driven_defaults() {
 fn each_bad_field_is_named() {
     // Each case spoils one field of the default options.
     type Spoil = fn(&mut SolverOptions);
-    let cases: [(Spoil, &str); 8] = [
+    let cases: [(Spoil, &str); 11] = [
+        (|o| o.top_mode_weight = Some(0.0), "solver.top_mode_weight"),
+        (|o| o.top_mode_weight = Some(1.5), "solver.top_mode_weight"),
+        (|o| o.top_mode_above_hz = 0.0, "solver.top_mode_above_hz"),
         (|o| o.rtol = 0.0, "solver.rtol"),
         (|o| o.rtol = f64::NAN, "solver.rtol"),
         (|o| o.atol = 0.0, "solver.atol"),
@@ -180,4 +183,25 @@ fn missing_fields_take_defaults_and_unknown_fields_are_rejected() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("position_mm"), "{err}");
+}
+
+#[test]
+fn the_top_mode_weight_is_automatic_unless_given_and_plain_for_tolerance_driven_files() {
+    // Left out: `None`, which the simulator reads as 1 in open loop and the closed loop as
+    // CLOSED_LOOP_TOP_MODE_WEIGHT.
+    let o = parse("{}").unwrap();
+    assert_eq!((o.top_mode_weight, o.top_mode_above_hz), (None, 50.0));
+    assert_eq!(SolverOptions::default().top_mode_weight, None);
+    // Given: kept, in either kind of file.
+    let o = parse(r#"{"top_mode_weight": 0.1, "top_mode_above_hz": 80}"#).unwrap();
+    assert_eq!((o.top_mode_weight, o.top_mode_above_hz), (Some(0.1), 80.0));
+    let o = parse(r#"{"rtol": 1e-8, "top_mode_weight": 0.1}"#).unwrap();
+    assert_eq!(o.top_mode_weight, Some(0.1));
+    // Tolerance-driven files and the tight settings weigh every state alike, so a closed
+    // loop's reference run stays a reference.
+    assert_eq!(
+        parse(r#"{"rtol": 1e-8}"#).unwrap().top_mode_weight,
+        Some(1.0)
+    );
+    assert_eq!(SolverOptions::tight().top_mode_weight, Some(1.0));
 }
