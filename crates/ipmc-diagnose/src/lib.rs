@@ -79,8 +79,8 @@ pub use noise::{effective_fraction, noise_sigma, noise_sigma_harmonic};
 pub use options::DiagnoseOptions;
 pub use report::{
     Alignment, ChannelGap, ChannelLocation, ChannelNoise, ChannelTrace, CoordinateLocation,
-    DataSummary, Diagnosis, FrequencyLocation, Localization, RankedEffect, RegimeLocation, Report,
-    Runtime, SegmentSpeed, Traces, Verdict, WhitenessLocation,
+    DataSummary, Diagnosis, FrequencyLocation, Localization, PossibleSecond, RankedEffect,
+    RegimeLocation, Report, Runtime, SegmentSpeed, Traces, Verdict, WhitenessLocation,
 };
 pub use screen::probe_count;
 pub use split::Split;

@@ -43,6 +43,20 @@ pub struct DiagnoseOptions {
     pub bic_threshold: f64,
     /// One-sided p-value below which a held-out improvement counts. Default 0.05.
     pub p_threshold: f64,
+    /// A pair extending the named single is reported as its possible second effect
+    /// (`engine::possible`) when the block bootstrap's one-sided p-value that it does not
+    /// improve on the single is below this (its improvement is not ruled out by the
+    /// bootstrap's spread). At least `p_threshold` (below that the pair is named), at
+    /// most 0.5. Default 0.5 (being tuned).
+    pub possible_p: f64,
+    /// Whether, when the selected single already leaves only noise, the greedy's first
+    /// step (every remaining candidate screened on top of it, the leading three fitted
+    /// jointly with it) still runs, for the possible second effect; it never selects.
+    /// Default true.
+    pub possible_search: bool,
+    /// ... and its BIC gain over the single (effective sample size, its added parameters)
+    /// is above this. Default -1e9 (being tuned).
+    pub possible_bic: f64,
     /// Two fitted candidates whose held-out sums of squares (noise-normalized, scaled to
     /// the effective sample size) differ by less than this are confusable. Default 6.
     pub confusable_margin: f64,
@@ -113,6 +127,9 @@ impl Default for DiagnoseOptions {
             pairs_when_explained: true,
             bic_threshold: 10.0,
             p_threshold: 0.05,
+            possible_p: 0.5,
+            possible_search: true,
+            possible_bic: -1e9,
             confusable_margin: 6.0,
             confusable_z: 2.0,
             start_chi2: 25.0,
@@ -175,6 +192,16 @@ impl DiagnoseOptions {
         }
         if !(self.p_threshold > 0.0 && self.p_threshold < 0.5) {
             return bad("p_threshold", self.p_threshold, "must be in (0, 0.5)");
+        }
+        if !(self.possible_p <= 0.5 && self.possible_p >= self.p_threshold) {
+            return bad(
+                "possible_p",
+                self.possible_p,
+                "must be in [p_threshold, 0.5]",
+            );
+        }
+        if self.possible_bic.is_nan() {
+            return bad("possible_bic", self.possible_bic, "must be a number");
         }
         if self.confusable_margin.is_nan() || self.confusable_margin < 0.0 {
             return bad(

@@ -130,6 +130,62 @@ pub struct Verdict {
     pub remaining: Vec<String>,
     /// One sentence.
     pub summary: String,
+    /// When a single effect is named: a second effect that a jointly fitted pair with it
+    /// suggests without the evidence to name it (`engine::possible`): "A, possibly also
+    /// B". Not part of `effects`; `None` otherwise.
+    pub possible_second: Option<PossibleSecond>,
+}
+
+impl Verdict {
+    /// Sets the possible second effect and says so in the summary sentence.
+    pub fn set_possible_second(&mut self, p: Option<PossibleSecond>) {
+        if let Some(p) = &p {
+            self.summary.push_str(&format!("; {}", p.describe()));
+        }
+        self.possible_second = p;
+    }
+}
+
+impl PossibleSecond {
+    /// "possibly also B (...)", as the verdict's sentence says it.
+    pub fn describe(&self) -> String {
+        let params: Vec<String> = self
+            .params
+            .iter()
+            .map(|(k, v)| format!("{k} = {v:.4}"))
+            .collect();
+        format!(
+            "possibly also {} ({}): fitted with {} it takes the held-out gap from {:.2} to {:.2}x the noise, but without the evidence to name it (delta BIC {:.1}, bootstrap p = {:.2})",
+            self.effect,
+            params.join(", "),
+            self.with,
+            self.heldout_gap_single,
+            self.heldout_gap_pair,
+            self.delta_bic,
+            self.p_value
+        )
+    }
+}
+
+/// A second effect the record suggests beside the named one without the evidence to name
+/// it: the jointly fitted pair improves the held-out gap, but its improvement is within
+/// the block bootstrap's spread or its BIC gain is below the threshold.
+#[derive(Debug, Clone, Serialize)]
+pub struct PossibleSecond {
+    /// Catalog name of the possible second effect.
+    pub effect: String,
+    /// The named effect it was fitted with.
+    pub with: String,
+    /// Its fitted parameter values in the joint fit.
+    pub params: BTreeMap<String, f64>,
+    /// Held-out gap of the named single, noise units.
+    pub heldout_gap_single: f64,
+    /// Held-out gap of the pair, noise units.
+    pub heldout_gap_pair: f64,
+    /// BIC gain of the pair over the single (effective sample size, its added parameters).
+    pub delta_bic: f64,
+    /// One-sided block-bootstrap p-value that the pair does not improve on the single.
+    pub p_value: f64,
 }
 
 /// One candidate effect.

@@ -10,7 +10,8 @@
 //! The stages live in their own files: `prepare` (the record-independent simulations),
 //! `run` (one diagnosis), `batch` (which candidates are fitted in full next), `scoring`
 //! (scores, bounds, confusability), `second` (the greedy search for further effects),
-//! `ranking` (the report's ranking).
+//! `pairs` (the joint pair search), `possible` (a second effect the evidence suggests but
+//! cannot name), `ranking` (the report's ranking).
 
 use std::time::Instant;
 
@@ -24,6 +25,7 @@ use ipmc_model::effects::{EffectConfig, EffectKind};
 
 mod batch;
 mod pairs;
+mod possible;
 mod prepare;
 mod ranking;
 mod run;

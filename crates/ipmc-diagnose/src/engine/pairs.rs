@@ -23,6 +23,7 @@
 
 use rayon::prelude::*;
 
+use super::possible::PairEvidence;
 use super::scoring::{bound, run_bootstrap, score, within_evidence, Scored};
 use crate::context::{Context, Evaluated};
 use crate::refine::{refine, FitSpec, Fitted};
@@ -125,13 +126,14 @@ pub(super) fn linear_proposals(
 /// with `pairs_when_explained`), the jointly fitted pair that beats it takes the second
 /// place in `selected` (unless the greedy already chose the same two, whose confusable
 /// names then stay), and the pairs that fit as well add their names to `confusable`; the
-/// fits' notes go to `notes`.
+/// fits' notes go to `notes`. Returns every jointly fitted pair with its evidence against
+/// the single (for the possible second effect, `possible`).
 pub(super) fn choose_pair(
     inputs: &PairInputs<'_, '_>,
     selected: &mut Vec<Fitted>,
     confusable: &mut Vec<String>,
     notes: &mut Vec<String>,
-) -> Result<(), DiagnoseError> {
+) -> Result<Vec<PairEvidence>, DiagnoseError> {
     let ctx = inputs.ctx;
     let single = &inputs.scored[inputs.best];
     let n_held = ctx.count(Some(false)) as f64;
@@ -139,10 +141,11 @@ pub(super) fn choose_pair(
     let single_explains = single.heldout_ssr / n_held - 1.0
         <= bound(ctx.options, f_eff * n_held, ctx.obs.len() as f64);
     if single_explains && !ctx.options.pairs_when_explained {
-        return Ok(());
+        return Ok(Vec::new());
     }
-    let Some(choice) = search_pairs(inputs, single_explains, notes)? else {
-        return Ok(());
+    let (choice, evidence) = search_pairs(inputs, single_explains, notes)?;
+    let Some(choice) = choice else {
+        return Ok(evidence);
     };
     let greedy_same = selected
         .get(1)
@@ -157,16 +160,17 @@ pub(super) fn choose_pair(
             confusable.push(a);
         }
     }
-    Ok(())
+    Ok(evidence)
 }
 
 /// The search itself (see the module docs); `single_explains`: the selected single
-/// already leaves only noise on the held-out blocks.
+/// already leaves only noise on the held-out blocks. Returns the choice and every joint
+/// fit's evidence against the single.
 fn search_pairs(
     inputs: &PairInputs<'_, '_>,
     single_explains: bool,
     notes: &mut Vec<String>,
-) -> Result<Option<PairChoice>, DiagnoseError> {
+) -> Result<(Option<PairChoice>, Vec<PairEvidence>), DiagnoseError> {
     let PairInputs {
         ctx,
         scored,
@@ -176,7 +180,7 @@ fn search_pairs(
     } = *inputs;
     let options = ctx.options;
     if options.max_effects < 2 || options.pair_leading < 2 {
-        return Ok(None);
+        return Ok((None, Vec::new()));
     }
     let single = &scored[best];
     let base_held = ctx.ssr(&base_eval.raw, Some(false));
@@ -213,7 +217,41 @@ fn search_pairs(
     } else {
         0.0
     };
-    let proposed = linear_proposals(&r0, &views, &ctx.obs.train, 0, margin);
+    let all = linear_proposals(&r0, &views, &ctx.obs.train, 0, f64::NEG_INFINITY);
+    let best_held_n: f64 = views[0]
+        .iter()
+        .zip(&ctx.obs.train)
+        .filter(|(_, &t)| !t)
+        .map(|(r, _)| r * r)
+        .sum();
+    let n_held = ctx.count(Some(false)) as f64;
+    // Why a pair is fitted or not, for the tuning (which shape of pair the search misses).
+    notes.push(format!(
+        "pair search: single {} ({}), leading {}; linearized pairs (held-out gap, the single's {:.2}): {}; margin {:.1}",
+        names(&single.fitted.kinds()),
+        if single_explains { "within the noise bound" } else { "gap left" },
+        leading
+            .iter()
+            .map(|&i| names(&scored[i].fitted.kinds()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        (best_held_n / n_held).sqrt(),
+        all.iter()
+            .take(4)
+            .map(|p| format!(
+                "{} + {} {:.2}",
+                names(&scored[leading[p.first]].fitted.kinds()),
+                names(&scored[leading[p.second]].fitted.kinds()),
+                (p.heldout_ssr / n_held).sqrt()
+            ))
+            .collect::<Vec<_>>()
+            .join(", "),
+        margin
+    ));
+    let proposed: Vec<PairProposal> = all
+        .into_iter()
+        .filter(|p| p.heldout_ssr < best_held_n - margin)
+        .collect();
     let proposal_kinds: Vec<Vec<EffectKind>> = proposals.iter().map(sorted_kinds).collect();
     let specs: Vec<FitSpec> = proposed
         .iter()
@@ -232,7 +270,7 @@ fn search_pairs(
         })
         .collect();
     if specs.is_empty() && proposals.is_empty() {
-        return Ok(None);
+        return Ok((None, Vec::new()));
     }
     ctx.progress.stage("pairs", specs.len() * 12);
     let fits: Vec<Result<Fitted, DiagnoseError>> =
@@ -249,7 +287,7 @@ fn search_pairs(
     }
     pairs.extend(proposals.iter().map(|f| pair_score(ctx, f.clone(), single)));
     if pairs.is_empty() {
-        return Ok(None);
+        return Ok((None, Vec::new()));
     }
     pairs.sort_by(|a, b| a.heldout_ssr.total_cmp(&b.heldout_ssr));
     let boot = run_bootstrap(
@@ -265,7 +303,6 @@ fn search_pairs(
             && boot.p_no_improvement[j + 1] < options.p_threshold
             && pairs[j].heldout_ssr < single.heldout_ssr
     };
-    let n_held = ctx.count(Some(false)) as f64;
     for (j, p) in pairs.iter().enumerate() {
         notes.push(format!(
             "pair {}: held-out gap {:.2} -> {:.2} against the single {}, delta BIC {:.1}, p = {:.3}{}",
@@ -278,8 +315,18 @@ fn search_pairs(
             if significant(j) { "" } else { " (not significant)" }
         ));
     }
+    let evidence: Vec<PairEvidence> = pairs
+        .iter()
+        .enumerate()
+        .map(|(j, p)| PairEvidence {
+            fitted: p.fitted.clone(),
+            heldout_ssr: p.heldout_ssr,
+            delta_bic: p.delta_bic,
+            p_no_improvement: boot.p_no_improvement[j + 1],
+        })
+        .collect();
     let Some(w) = (0..pairs.len()).find(|&j| significant(j)) else {
-        return Ok(None);
+        return Ok((None, evidence));
     };
     let winner = &pairs[w];
     let f_eff = ctx.effective_fraction(&winner.fitted.eval.raw, Some(false));
@@ -309,10 +356,13 @@ fn search_pairs(
             *ci = 1 - *ci;
         }
     }
-    Ok(Some(PairChoice {
-        fitted,
-        alternatives,
-    }))
+    Ok((
+        Some(PairChoice {
+            fitted,
+            alternatives,
+        }),
+        evidence,
+    ))
 }
 
 /// A pair's scores against the single it would replace (the BIC counts the parameters it

@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use super::batch::{next_batch, Batch};
 use super::pairs::{choose_pair, names, PairInputs};
+use super::possible::possible_second;
 use super::prepare::base_config;
 use super::ranking::{ranking, RankingInputs};
 use super::scoring::*;
@@ -289,8 +290,8 @@ pub(super) fn run(
 
     // Joint pair search among the leading singles and the greedy's proposals (`pairs`):
     // the chosen pair takes the greedy's second place unless the greedy chose the same two.
-    if let Some(b) = best_index {
-        choose_pair(
+    let mut pair_evidence = match best_index {
+        Some(b) => choose_pair(
             &PairInputs {
                 ctx: &ctx,
                 scored: &scored,
@@ -301,8 +302,10 @@ pub(super) fn run(
             &mut selected,
             &mut second_confusable,
             &mut notes,
-        )?;
-    }
+        )?,
+        None => Vec::new(),
+    };
+    pair_evidence.extend(greedy.possible);
 
     // Check the selection with a tight run.
     let final_configs: Vec<EffectConfig> = selected
@@ -477,7 +480,7 @@ pub(super) fn run(
     } else {
         summarize(&final_localization)
     };
-    let verdict = Verdict {
+    let mut verdict = Verdict {
         effect: effect.clone(),
         effects: effects.clone(),
         shrink_pct,
@@ -494,7 +497,19 @@ pub(super) fn run(
         partial,
         remaining,
         summary,
+        possible_second: None,
     };
+    if let (Some(b), true) = (best_index, named && effects.len() == 1) {
+        let group: Vec<String> = effects.iter().chain(&confusable_names).cloned().collect();
+        let p = possible_second(
+            options,
+            &group,
+            scored[b].heldout_ssr,
+            &pair_evidence,
+            n_held,
+        );
+        verdict.set_possible_second(p);
+    }
 
     let ranking = ranking(&RankingInputs {
         scored: &scored,

@@ -23,6 +23,11 @@ pub struct CaseResult {
     pub effects: Vec<String>,
     /// `verdict.confusable_with`.
     pub confusable_with: Vec<String>,
+    /// `verdict.possible_second`'s effect: a second effect suggested but not named.
+    pub possible_second: Option<String>,
+    /// The diagnosis's notes on the pair search (`pair ...`, `joint fit ...`), to see why a
+    /// pair was or was not named.
+    pub pair_notes: Vec<String>,
     /// Reported held-out shrink, %.
     pub shrink_pct: f64,
     /// Shrink with the true effects at their true values, % (NaN for no or a withheld
@@ -93,6 +98,14 @@ impl CaseResult {
             summary: v.summary.clone(),
             effects: v.effects.clone(),
             confusable_with: v.confusable_with.clone(),
+            possible_second: v.possible_second.as_ref().map(|p| p.effect.clone()),
+            pair_notes: d
+                .report
+                .notes
+                .iter()
+                .filter(|n| n.starts_with("pair") || n.starts_with("joint fit"))
+                .cloned()
+                .collect(),
             shrink_pct: v.shrink_pct,
             true_shrink_pct,
             gap_before: v.gap_before,
@@ -146,6 +159,24 @@ impl CaseResult {
             .filter(|(_, v)| **v == shown)
             .map(|(n, _)| n)
             .collect()
+    }
+
+    /// For a pair: both members named, in the flagged group, or the possible second
+    /// effect (an honest "A, possibly also B"). False for other truths.
+    pub fn correct_with_possible(&self) -> bool {
+        let t = self.case.truth_names();
+        match &self.case.truth {
+            Truth::Effects(e) if e.len() == 2 => {
+                let named: Vec<&String> = self
+                    .effects
+                    .iter()
+                    .chain(&self.confusable_with)
+                    .chain(&self.possible_second)
+                    .collect();
+                t.iter().all(|n| named.contains(&n))
+            }
+            _ => false,
+        }
     }
 
     /// Correct when the truth is the verdict or in the group flagged confusable with it.

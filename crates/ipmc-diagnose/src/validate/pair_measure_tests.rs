@@ -20,6 +20,8 @@ fn pair_result(effects: &[&str], group: &[&str], visible: [bool; 2]) -> CaseResu
         summary: String::new(),
         effects: effects.iter().map(|s| s.to_string()).collect(),
         confusable_with: group.iter().map(|s| s.to_string()).collect(),
+        possible_second: None,
+        pair_notes: Vec::new(),
         shrink_pct: 90.0,
         true_shrink_pct: 90.0,
         gap_before: 5.0,

@@ -380,6 +380,8 @@ pub fn run_one(case: &RandomCase, calibrate: &Calibrate<'_>) -> RandomResult {
                 summary: String::new(),
                 effects: Vec::new(),
                 confusable_with: Vec::new(),
+                possible_second: None,
+                pair_notes: Vec::new(),
                 shrink_pct: f64::NAN,
                 true_shrink_pct: f64::NAN,
                 gap_before: f64::NAN,

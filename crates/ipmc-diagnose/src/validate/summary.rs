@@ -154,6 +154,17 @@ pub struct Summary {
     /// Over the pairs with a member the record does not show: what it shows is named or
     /// in the flagged group (`none` when it shows neither).
     pub hidden_pairs_found: Count,
+    /// Pairs: both named, in their flagged groups, or one as the possible second effect.
+    pub pairs_possible: Count,
+    /// Over the pairs with both members visible: both named, in their groups, or as the
+    /// possible second effect.
+    pub visible_pairs_possible: Count,
+    /// Pairs given a possible second effect.
+    pub pairs_with_possible: Count,
+    /// Single-effect records (both worlds) given a possible second effect: its cost.
+    pub single_possible: Count,
+    /// Records without effect (both worlds) given a possible second effect.
+    pub none_possible: Count,
     /// Clock offset within 0.1 s (every record but the out-of-catalog ones).
     pub offset_within: Count,
     /// The same over the records whose camera started before the drive (rest frames).
@@ -217,6 +228,16 @@ pub fn summarize(results: &[RandomResult]) -> Summary {
         pairs.iter().copied().partition(|r| both_visible(r));
     s.visible_pairs_group = Count::of(&visible, |r| r.result.correct_group());
     s.hidden_pairs_found = Count::of(&hidden, |r| r.result.visible_members_found());
+    let possible = |r: &RandomResult| r.result.possible_second.is_some();
+    s.pairs_possible = Count::of(&pairs, |r| r.result.correct_with_possible());
+    s.visible_pairs_possible = Count::of(&visible, |r| r.result.correct_with_possible());
+    s.pairs_with_possible = Count::of(&pairs, possible);
+    let singles: Vec<&RandomResult> = fam(Family::Single)
+        .into_iter()
+        .chain(fam(Family::MismatchSingle))
+        .collect();
+    s.single_possible = Count::of(&singles, possible);
+    s.none_possible = Count::of(&nones, possible);
     let aligned: Vec<&RandomResult> = results
         .iter()
         .filter(|r| r.random.family != Family::OutOfCatalog)

@@ -48,6 +48,10 @@ fn fmt_verdict(r: &RandomResult) -> String {
     } else {
         " (miss)"
     };
+    let mark = match &res.possible_second {
+        Some(p) => format!("{mark} (possibly also {p})"),
+        None => mark.to_string(),
+    };
     // A pair member the record does not show beside the other (see `members_visible`).
     let hidden = res.members_shown(false);
     if hidden.is_empty() {
@@ -328,6 +332,8 @@ pub(super) fn document(
         verdict_of(s.unexplained, Some(90.0), None)
     );
     let _ = writeln!(o, "| **pairs whose members both show: both named or in their flagged groups** | {} (all pairs: {}; both named exactly: {}; both members show on {}) | >= 60 % | {} |", pct(s.visible_pairs_group), pct(s.pairs_group), pct(s.pairs_both), pct(s.pairs_visible), verdict_of(s.visible_pairs_group, Some(60.0), None));
+    let _ = writeln!(o, "| pairs whose members both show: both named, in their flagged groups, or one as the verdict's possible second effect (\"A, possibly also B\") | {} (all pairs: {}; a possible second on {} of all pairs) | reported separately | |", pct(s.visible_pairs_possible), pct(s.pairs_possible), pct(s.pairs_with_possible));
+    let _ = writeln!(o, "| the cost of the possible second effect: single-effect records (both worlds) given one / records without effect (both worlds) given one | {} / {} | reported separately | |", pct(s.single_possible), pct(s.none_possible));
     let _ = writeln!(o, "| pairs with a member the record does not show (the other member alone at its true value leaves only noise): the shown member named or in the group | {} | reported separately | |", pct(s.hidden_pairs_found));
     let _ = writeln!(
         o,
@@ -401,6 +407,20 @@ pub(super) fn document(
             res.gap_before,
             res.wall_s
         );
+    }
+    // On a re-run of chosen records: why each pair was or was not named.
+    if !args.records.is_empty() && results.iter().any(|r| !r.result.pair_notes.is_empty()) {
+        let _ = writeln!(o, "\n### The pair search, per record\n");
+        for r in results.iter().filter(|r| !r.result.pair_notes.is_empty()) {
+            let _ = writeln!(
+                o,
+                "- seed {} ({}):",
+                r.result.case.seed, r.result.case.label
+            );
+            for n in &r.result.pair_notes {
+                let _ = writeln!(o, "  - {n}");
+            }
+        }
     }
     o
 }
