@@ -47,15 +47,17 @@ pub struct DiagnoseOptions {
     /// (`engine::possible`) when the block bootstrap's one-sided p-value that it does not
     /// improve on the single is below this (its improvement is not ruled out by the
     /// bootstrap's spread). At least `p_threshold` (below that the pair is named), at
-    /// most 0.5. Default 0.5 (being tuned).
+    /// most 0.5. Default 0.2 (tuning seeds, docs/diagnose-rules.md).
     pub possible_p: f64,
     /// Whether, when the selected single already leaves only noise, the greedy's first
     /// step (every remaining candidate screened on top of it, the leading three fitted
     /// jointly with it) still runs, for the possible second effect; it never selects.
-    /// Default true.
+    /// Default false: on the tuning seeds it tripled the time of a single-effect record
+    /// and found no true second member of a pair (docs/diagnose-rules.md).
     pub possible_search: bool,
     /// ... and its BIC gain over the single (effective sample size, its added parameters)
-    /// is above this. Default -1e9 (being tuned).
+    /// is above this. Default 0: the pair must pay for its added parameters (on the tuning
+    /// seeds every extension of a correctly named single had a negative gain).
     pub possible_bic: f64,
     /// Two fitted candidates whose held-out sums of squares (noise-normalized, scaled to
     /// the effective sample size) differ by less than this are confusable. Default 6.
@@ -127,9 +129,9 @@ impl Default for DiagnoseOptions {
             pairs_when_explained: true,
             bic_threshold: 10.0,
             p_threshold: 0.05,
-            possible_p: 0.5,
-            possible_search: true,
-            possible_bic: -1e9,
+            possible_p: 0.2,
+            possible_search: false,
+            possible_bic: 0.0,
             confusable_margin: 6.0,
             confusable_z: 2.0,
             start_chi2: 25.0,
