@@ -49,12 +49,6 @@ pub struct DiagnoseOptions {
     /// bootstrap's spread). At least `p_threshold` (below that the pair is named), at
     /// most 0.5. Default 0.2 (tuning seeds, docs/diagnose-rules.md).
     pub possible_p: f64,
-    /// Whether, when the selected single already leaves only noise, the greedy's first
-    /// step (every remaining candidate screened on top of it, the leading three fitted
-    /// jointly with it) still runs, for the possible second effect; it never selects.
-    /// Default false: on the tuning seeds it tripled the time of a single-effect record
-    /// and found no true second member of a pair (docs/diagnose-rules.md).
-    pub possible_search: bool,
     /// ... and its BIC gain over the single (effective sample size, its added parameters)
     /// is above this. Default 0: the pair must pay for its added parameters (on the tuning
     /// seeds every extension of a correctly named single had a negative gain).
@@ -130,7 +124,6 @@ impl Default for DiagnoseOptions {
             bic_threshold: 10.0,
             p_threshold: 0.05,
             possible_p: 0.2,
-            possible_search: false,
             possible_bic: 0.0,
             confusable_margin: 6.0,
             confusable_z: 2.0,

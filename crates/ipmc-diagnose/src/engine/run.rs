@@ -290,7 +290,7 @@ pub(super) fn run(
 
     // Joint pair search among the leading singles and the greedy's proposals (`pairs`):
     // the chosen pair takes the greedy's second place unless the greedy chose the same two.
-    let mut pair_evidence = match best_index {
+    let pair_evidence = match best_index {
         Some(b) => choose_pair(
             &PairInputs {
                 ctx: &ctx,
@@ -305,7 +305,6 @@ pub(super) fn run(
         )?,
         None => Vec::new(),
     };
-    pair_evidence.extend(greedy.possible);
 
     // Check the selection with a tight run.
     let final_configs: Vec<EffectConfig> = selected

@@ -7,7 +7,6 @@
 use rayon::prelude::*;
 
 use super::pairs::names;
-use super::possible::PairEvidence;
 use super::prepare::base_config;
 use super::scoring::{bound, run_bootstrap, score, within_evidence, Scored};
 use crate::context::{Context, Evaluated};
@@ -43,10 +42,6 @@ pub(super) struct Greedy {
     /// The joint fits of its first step (the selection with one more effect each): the
     /// pair search's proposals.
     pub first_step: Vec<Fitted>,
-    /// When the first effect already leaves only noise (and `possible_search` is on): the
-    /// first step's joint fits with their evidence against it, never selected; the
-    /// candidates for the possible second effect (`possible`).
-    pub possible: Vec<PairEvidence>,
 }
 
 /// Adds effects to `selected` (which holds the first) while a significant gap remains;
@@ -82,7 +77,6 @@ pub(super) fn add_effects(
     let mut joint_notes = Vec::new();
     let mut second_confusable: Vec<String> = Vec::new();
     let mut first_step: Vec<Fitted> = Vec::new();
-    let mut possible: Vec<PairEvidence> = Vec::new();
     while !selected.is_empty() && selected.len() < options.max_effects {
         let ctx_ref = ctx;
         let last = selected
@@ -95,10 +89,7 @@ pub(super) fn add_effects(
             })?;
         let f_eff = ctx.effective_fraction(&current_raw, Some(false));
         let excess = current_held / n_held - 1.0;
-        // Within the noise: no further effect is selected, but with `possible_search` the
-        // first step still runs, for a second effect the evidence cannot name.
-        let explained = excess <= bound(options, f_eff * n_held, ctx.obs.len() as f64);
-        if explained && !(options.possible_search && selected.len() == 1) {
+        if excess <= bound(options, f_eff * n_held, ctx.obs.len() as f64) {
             break;
         }
         let taken: Vec<EffectKind> = selected
@@ -190,30 +181,6 @@ pub(super) fn add_effects(
                 .map(|s| s.0.fitted.eval.raw.as_slice())
                 .collect::<Vec<_>>(),
         );
-        if explained {
-            possible = joint_scored
-                .iter()
-                .enumerate()
-                .map(|(j, (s, _))| PairEvidence {
-                    fitted: s.fitted.clone(),
-                    heldout_ssr: s.heldout_ssr,
-                    delta_bic: s.delta_bic,
-                    p_no_improvement: jb.p_no_improvement[j + 1],
-                })
-                .collect();
-            for (e, (s, _)) in possible.iter().zip(&joint_scored) {
-                joint_notes.push(format!(
-                    "joint fit {} (the first leaves only noise; a possible second): held-out gap {:.2} -> {:.2}, delta BIC {:.1}, p = {:.3}",
-                    names(&s.fitted.kinds()),
-                    (current_held / n_held).sqrt(),
-                    (s.heldout_ssr / n_held).sqrt(),
-                    s.delta_bic,
-                    e.p_no_improvement
-                ));
-            }
-            first_step.clear();
-            break;
-        }
         let (best_joint, _) = &joint_scored[0];
         let ok = best_joint.delta_bic > options.bic_threshold
             && jb.p_no_improvement[1] < options.p_threshold
@@ -253,6 +220,5 @@ pub(super) fn add_effects(
     Ok(Greedy {
         confusable: second_confusable,
         first_step,
-        possible,
     })
 }
