@@ -311,6 +311,32 @@ fn track_short_map_with_line_of_sight_stays_on_the_path() {
     }
 }
 
+/// `ipmc simulate` warned that the seed's unnormalized MRAC law needs a ~1 kHz loop, but
+/// `plan --track` ran the same controller at 20 Hz without a word.
+#[test]
+fn track_warns_about_the_unnormalized_mrac_law_at_20_hz_like_simulate() {
+    let dir = temp_dir("plan-track-mrac-warning");
+    let scenario = dir.join("mrac0.yaml");
+    std::fs::write(
+        &scenario,
+        "name: unnormalized MRAC\npreset: tethered\ncontroller:\n  kind: mrac\n  plant: seed-eq-8.2\n  normalization: 0\n",
+    )
+    .unwrap();
+    // The warning comes before the run; whether the 2 s run survives does not matter here.
+    let out = ipmc()
+        .args(["plan", &map_path("short-swerve.yaml"), "--track"])
+        .arg(&scenario)
+        .args(["--track-duration", "2"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_contains(
+        &stderr,
+        "`controller.normalization: 0` is the seed's unnormalized MRAC law",
+    );
+    assert_contains(&stderr, "mrac0.yaml");
+}
+
 #[test]
 fn track_short_map_in_seed_mode_with_the_scenarios_controller() {
     // The ch 5 P law of scenarios/control-ch5.yaml, the seed's open-loop-in-position scheme.

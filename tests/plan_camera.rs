@@ -1,12 +1,11 @@
 //! Issue 13, item 5: `ipmc plan --track --track-camera camera:...` closes the loop on the
 //! overhead camera's frames (3 fps, noise, latency) instead of the true pose, and the
-//! report says how far the vehicle got and why. Measured on the narrow-gap map with the
-//! embedded tethered vehicle: with the ch 7 PI gains (K_phi = 50 V/rad, tuned on the
-//! 20 Hz true heading) the camera's 0.33 s latency plus the 1 s frame mean puts the
-//! heading loop into a limit cycle (0.40 m short of the goal; fin damping off, K_u x
-//! 0.0567, the hold rule's path); with K_phi = 12 V/rad (one trial, on this map) it
-//! reaches the goal (3.2 mm, +1.3 deg), though the body grazes the wall below the gap.
-//! Neither is a validation: they show what the camera changes.
+//! report says how far the vehicle got and why. With the ch 7 PI gains (K_phi = 50 V/rad,
+//! tuned on the 20 Hz true heading) the camera's 0.33 s latency plus the 1 s frame mean
+//! puts the heading loop into a limit cycle; the camera loop's default heading gains
+//! (6 V/rad, 1.2 V/(rad s), chosen on the tuning maps: docs/planning-evidence.md) reach
+//! the goal on the narrow-gap map (run in the same sweep as the tuning maps, so this is a
+//! regression test, not a validation; the held-out maps are in the evidence document).
 
 use crate::util::{ipmc, repo_root, run, temp_dir};
 
@@ -24,34 +23,39 @@ fn plan_with_camera(scenario: Option<&std::path::Path>) -> String {
 }
 
 #[test]
-fn camera_in_the_loop_reports_how_far_it_got_and_why() {
-    let stiff = plan_with_camera(None);
+fn camera_loop_defaults_reach_the_goal_where_the_ch7_gains_limit_cycle() {
+    let soft = plan_with_camera(None);
     assert!(
-        stiff.contains("camera:        3 fps, 0.33 s latency: "),
-        "{stiff}"
+        soft.contains("camera:        3 fps, 0.33 s latency: ")
+            && soft.contains("; the camera loop's heading gains 6 V/rad, 1.2 V/(rad s)"),
+        "{soft}"
     );
-    // Either reached, or how far along the path it got and the reason.
-    let goal = stiff
-        .lines()
-        .find(|l| l.starts_with("goal:"))
-        .unwrap_or_else(|| panic!("no goal line:\n{stiff}"));
+    // Measured (18:45 UTC): reached at t = 317.9 s within 2 cm and 10 deg, the body 2.6 mm
+    // clear of the original obstacles.
     assert!(
-        goal.contains("reached the goal line")
-            || (goal.contains("NOT reached: got ") && goal.contains(" m along the path")),
-        "{goal}"
+        soft.contains("goal:          reached the goal line") && soft.contains("; within (2 cm"),
+        "{soft}"
     );
+    assert!(soft.contains("collision:     none"), "{soft}");
 
+    // A scenario's own controller is used as given: the ch 7 gains behind the camera.
     let dir = temp_dir("plan-camera");
-    let soft = dir.join("soft-heading.yaml");
+    let stiff = dir.join("ch7-gains.yaml");
     std::fs::write(
-        &soft,
-        "name: tethered, heading gain 12 V/rad\npreset: tethered\ncontroller:\n  kind: pi\n  heading_gain_v_per_rad: 12\n  heading_integral_gain_v_per_rad_s: 2.4\n",
+        &stiff,
+        "name: tethered, the ch 7 PI gains\npreset: tethered\ncontroller:\n  kind: pi\n  heading_gain_v_per_rad: 50\n  heading_integral_gain_v_per_rad_s: 10\n",
     )
     .unwrap();
-    let out = plan_with_camera(Some(&soft));
-    // Measured: 3.2 mm and +1.3 deg from the goal at t = 297 s.
+    let out = plan_with_camera(Some(&stiff));
+    assert!(!out.contains("the camera loop's heading gains"), "{out}");
+    // Either reached, or how far along the path it got and the reason (measured: 0.514 of
+    // 0.917 m along by t = 390 s).
+    let goal = out
+        .lines()
+        .find(|l| l.starts_with("goal:"))
+        .unwrap_or_else(|| panic!("no goal line:\n{out}"));
     assert!(
-        out.contains("goal:          reached the goal line") && out.contains("; within (2 cm"),
-        "{out}"
+        goal.contains("NOT reached: got ") && goal.contains(" m along the path"),
+        "{goal}"
     );
 }

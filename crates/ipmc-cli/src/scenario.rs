@@ -130,6 +130,20 @@ impl Scenario {
             Ok::<_, anyhow::Error>(LinearPlant::from_config(&plant, "controller.plant")?)
         })
     }
+
+    /// A warning when `cfg` is the seed's unnormalized MRAC law (eq 8.40) at this
+    /// scenario's controller period: it is unstable sampled slower than about 2 ms
+    /// (docs/control.md, "Sampling"), so the closed loops say so before the run diverges.
+    pub fn sampling_warning(&self, cfg: &ipmc_control::ControllerConfig) -> Option<String> {
+        let ipmc_control::ControllerConfig::Mrac(m) = cfg else {
+            return None;
+        };
+        let period_s = self.file.closed_loop.control_period_s;
+        (m.normalization == 0.0 && period_s > 2e-3).then(|| format!(
+            "warning: {}: `controller.normalization: 0` is the seed's unnormalized MRAC law, which needs a loop of about 1 kHz; closed_loop.control_period_s = {period_s} s. Set `normalization` (0.3 in scenarios/control-mrac.yaml) or a shorter period.",
+            self.source
+        ))
+    }
 }
 
 /// Loads a scenario from `path` (or the embedded default), applies `--set key.path=value`

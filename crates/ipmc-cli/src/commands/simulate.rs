@@ -93,16 +93,8 @@ fn run_closed_loop(
             ctrl_cfg.kind()
         )
     })?;
-    if let ipmc_control::ControllerConfig::Mrac(m) = ctrl_cfg {
-        let period_s = sc.file.closed_loop.control_period_s;
-        // The seed's unnormalized law (eq 8.40) is unstable sampled slower than about
-        // 2 ms (docs/control.md, "Sampling"); say so before the run diverges.
-        if m.normalization == 0.0 && period_s > 2e-3 {
-            eprintln!(
-                "warning: {}: `controller.normalization: 0` is the seed's unnormalized MRAC law, which needs a loop of about 1 kHz; closed_loop.control_period_s = {period_s} s. Set `normalization` (0.3 in scenarios/control-mrac.yaml) or a shorter period.",
-                sc.source
-            );
-        }
+    if let Some(w) = sc.sampling_warning(ctrl_cfg) {
+        eprintln!("{w}");
     }
     let reference = ReferenceSchedule::from_config(&sc.file.reference, "reference")?;
     let limit_v = sc.file.input.limit_v();

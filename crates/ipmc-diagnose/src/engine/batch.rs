@@ -26,30 +26,33 @@ pub(super) struct Batch<'a> {
     pub options: &'a DiagnoseOptions,
 }
 
-/// Whether `other` is a look-alike of the explaining effect `best`: its first coordinate
-/// is `best`'s first (`first_only`), or it acts on any coordinate `best` acts on.
-pub(super) fn lookalike(best: EffectKind, other: EffectKind, first_only: bool) -> bool {
+/// A close look-alike of the explaining effect `best`: `other`'s first coordinate is
+/// `best`'s first (fitted within the cap from the wider margin).
+fn shares_first_coordinate(best: EffectKind, other: EffectKind) -> bool {
     let (a, b) = (best.coordinates(), other.coordinates());
-    if first_only {
-        !a.is_empty() && a.first() == b.first()
-    } else {
-        b.iter().any(|c| a.contains(c))
-    }
+    !a.is_empty() && a.first() == b.first()
+}
+
+/// A look-alike of the explaining effect `best` in the wider sense: `other` acts on any
+/// coordinate `best` acts on (fitted beyond the cap).
+fn shares_a_coordinate(best: EffectKind, other: EffectKind) -> bool {
+    let (a, b) = (best.coordinates(), other.coordinates());
+    b.iter().any(|c| a.contains(c))
 }
 
 /// The next candidates to fit in full (empty: the fitting is done).
 pub(super) fn next_batch<'a>(b: &Batch<'a>) -> Vec<&'a Screened> {
     let options = b.options;
     let candidate = |s: &&Screened| s.active && !b.fitted.contains(&s.kind);
-    let kin = |s: &&Screened, first_only: bool| {
+    let kin = |s: &&Screened, alike: fn(EffectKind, EffectKind) -> bool| {
         b.kin_limit
-            .is_some_and(|(k, l)| s.heldout_ssr < l && lookalike(k, s.kind, first_only))
+            .is_some_and(|(k, l)| s.heldout_ssr < l && alike(k, s.kind))
     };
     let room = options.max_refined.saturating_sub(b.n_fitted);
     let batch: Vec<&Screened> = b
         .screened
         .iter()
-        .filter(|s| candidate(s) && (s.heldout_ssr < b.limit || kin(s, true)))
+        .filter(|s| candidate(s) && (s.heldout_ssr < b.limit || kin(s, shares_first_coordinate)))
         .take(options.refined.min(room))
         .collect();
     if !batch.is_empty() {
@@ -64,7 +67,7 @@ pub(super) fn next_batch<'a>(b: &Batch<'a>) -> Vec<&'a Screened> {
     let room = (options.max_refined + LOOKALIKES_BEYOND_CAP).saturating_sub(b.n_fitted);
     b.screened
         .iter()
-        .filter(|s| candidate(s) && kin(s, false))
+        .filter(|s| candidate(s) && kin(s, shares_a_coordinate))
         .take(options.refined.min(room))
         .collect()
 }

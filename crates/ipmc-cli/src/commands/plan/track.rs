@@ -93,12 +93,18 @@ pub fn run_tracking(
     refs: &[ipmc_plan::Reference],
     opts: &TrackOptions,
 ) -> anyhow::Result<TrackRun> {
-    let ctrl_cfg = sc
-        .file
-        .controller
-        .clone()
-        .unwrap_or_else(|| ControllerConfig::Pi(Default::default()));
+    // Without a `controller:` the ch 7 PI law; behind the camera's delay with softer
+    // heading gains (`camera::camera_loop_pi`).
+    let camera_gains = sc.file.controller.is_none() && opts.camera.is_some();
+    let ctrl_cfg = match &sc.file.controller {
+        Some(c) => c.clone(),
+        None if camera_gains => ControllerConfig::Pi(camera::camera_loop_pi()),
+        None => ControllerConfig::Pi(Default::default()),
+    };
     let inner = sc.build_controller(&ctrl_cfg)?;
+    if let Some(w) = sc.sampling_warning(&ctrl_cfg) {
+        eprintln!("{w}");
+    }
     let controller_name = inner.name().to_string();
     let schedule = ReferenceSchedule::from_samples(
         refs.iter()
@@ -304,11 +310,20 @@ pub fn run_tracking(
     let path_length_m = lock(&shared).tracker.track().length_m();
     let camera = lock(&shared).camera.as_ref().map(|c| {
         format!(
-            "{} fps, {:.2} s latency: {} frames, {} lost",
+            "{} fps, {:.2} s latency: {} frames, {} lost{}",
             c.fps(),
             c.latency_s(),
             c.captured,
-            c.lost
+            c.lost,
+            if camera_gains {
+                format!(
+                    "; the camera loop's heading gains {} V/rad, {} V/(rad s)",
+                    camera::CAMERA_HEADING_GAIN_V_PER_RAD,
+                    camera::CAMERA_HEADING_INTEGRAL_GAIN_V_PER_RAD_S
+                )
+            } else {
+                String::new()
+            }
         )
     });
     let replans = guided.replanner.take().map(|r| r.events);

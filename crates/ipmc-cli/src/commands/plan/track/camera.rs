@@ -27,6 +27,28 @@ pub struct Frame {
 /// Speed is measured over at least this span of frames, s (two strokes at 2 Hz).
 const SPEED_SPAN_S: f64 = 1.0;
 
+/// The heading gains of the default PI law when the loop runs on the camera (a scenario's
+/// own `controller:` is used as given), V/rad and V/(rad s). The ch 7 gains (50 and 10,
+/// tuned on the 20 Hz true heading) limit-cycle behind the camera's delay (0.33 s latency
+/// plus the 1 s frame mean). Chosen on the seven plannable tuning maps at 3 fps, 0.5 mm
+/// (`docs/planning-evidence.md`, "The camera loop's heading gains"): K_phi = 50 reached
+/// none; 16 reached 4 within 2 cm and 10 deg with 18-23 mm of cross-track, touching on
+/// all; 4, 6 and 8 reached 5 with 2-12 mm, touching on 5, 4 and 7 of them. 6 (with the
+/// ch 7 ratio K_i = K_phi / 5) is the best of that plateau.
+pub const CAMERA_HEADING_GAIN_V_PER_RAD: f64 = 6.0;
+/// See [`CAMERA_HEADING_GAIN_V_PER_RAD`].
+pub const CAMERA_HEADING_INTEGRAL_GAIN_V_PER_RAD_S: f64 = 1.2;
+
+/// The default controller of a camera loop: the ch 7 PI law with the camera's heading
+/// gains.
+pub fn camera_loop_pi() -> ipmc_control::speed_yaw::PiConfig {
+    ipmc_control::speed_yaw::PiConfig {
+        heading_gain_v_per_rad: CAMERA_HEADING_GAIN_V_PER_RAD,
+        heading_integral_gain_v_per_rad_s: CAMERA_HEADING_INTEGRAL_GAIN_V_PER_RAD_S,
+        ..Default::default()
+    }
+}
+
 /// The camera model between the simulated vehicle and the controller.
 #[derive(Debug)]
 pub struct LoopCamera {
