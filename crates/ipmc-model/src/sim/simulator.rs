@@ -88,24 +88,9 @@ impl Simulator {
         input: Arc<dyn VoltageSource>,
     ) -> Result<Self, ModelError> {
         solver.validate()?;
-        let mut model = VehicleModel::new(config, effects)?;
+        let model = VehicleModel::new(config, effects)?;
         let y0 = model.rest_state();
-        let mut breakpoints = input.breakpoints();
-        breakpoints.retain(|&b| b > 0.0);
-        breakpoints.sort_by(f64::total_cmp);
-        model.set_source(input);
-        let mut integrator = Integrator::new(solver, 0.0, &y0)?;
-        integrator.set_error_transform(top_mode_transform(
-            &mut model,
-            solver.top_mode_above_hz,
-            solver.top_mode_weight.unwrap_or(1.0),
-        ))?;
-        Ok(Self {
-            scratch: vec![0.0; y0.len()],
-            model,
-            integrator,
-            breakpoints,
-        })
+        Self::from_state(model, solver, input, 0.0, &y0)
     }
 
     /// Wraps an already built `model` starting from state `y0` at `t0_s`.

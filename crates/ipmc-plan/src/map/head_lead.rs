@@ -251,7 +251,8 @@ pub fn advance_lead(
 mod tests {
     use super::*;
 
-    fn model() -> HeadLead {
+    /// The lead model's numbers of these tests.
+    fn config() -> HeadLeadConfig {
         HeadLeadConfig {
             speed_mps: 0.006,
             course_lag_s: 1.2,
@@ -261,8 +262,10 @@ mod tests {
             limit_lead_rad: 0.2,
             limit_offset_rad: 0.36,
         }
-        .validate()
-        .unwrap()
+    }
+
+    fn model() -> HeadLead {
+        config().validate().unwrap()
     }
 
     #[test]
@@ -297,15 +300,7 @@ mod tests {
 
     #[test]
     fn bad_numbers_are_refused() {
-        let mut c = HeadLeadConfig {
-            speed_mps: 0.006,
-            course_lag_s: 1.2,
-            slip_time_s: 9.0,
-            steady_slip_rad: 0.04,
-            wobble_rad: 0.025,
-            limit_lead_rad: 0.2,
-            limit_offset_rad: 0.36,
-        };
+        let mut c = config();
         c.course_lag_s = -1.0;
         assert!(c.validate().is_err());
         c.course_lag_s = 1.2;
@@ -329,15 +324,7 @@ mod tests {
         assert!((r.lo_rad + 0.2 + 0.025).abs() < 1e-12);
         assert!((r.hi_rad - 0.025).abs() < 1e-12);
         // Without the limit offset there is no held lead.
-        let mut c = HeadLeadConfig {
-            speed_mps: 0.006,
-            course_lag_s: 1.2,
-            slip_time_s: 9.0,
-            steady_slip_rad: 0.04,
-            wobble_rad: 0.025,
-            limit_lead_rad: 0.2,
-            limit_offset_rad: 0.36,
-        };
+        let mut c = config();
         c.limit_offset_rad = 0.0;
         let r = c
             .validate()
