@@ -50,10 +50,6 @@ fn closed_loop_on(
     loop_cfg: &ClosedLoopConfig,
     effects_yaml: &str,
 ) -> (ClosedLoopRecord, RunMetrics) {
-    let cfg: ControllerConfig = serde_yaml::from_str(yaml).unwrap();
-    let mut c = cfg
-        .build_with::<ControlError>("controller", |_| unreachable!())
-        .unwrap();
     let effect_cfgs: Vec<EffectConfig> = serde_yaml::from_str(effects_yaml).unwrap();
     let effects = build_effects(
         &effect_cfgs,
@@ -73,18 +69,33 @@ fn closed_loop_on(
     // amplifies the integration error, so these tests pin the tight solution.
     let sim = Simulator::new(model, effects.clone(), &SolverOptions::tight(), drive).unwrap();
     let mut vehicle = SimVehicle::with_effects(sim, 5.0, effects);
+    let rec = run_step_references(&mut vehicle, yaml, loop_cfg, duration_s);
+    let m = compute(&rec);
+    (rec, m)
+}
+
+/// The controller of `yaml` on `vehicle` following 5 mm/s with the heading step
+/// 0 -> 10 degrees at 15 s.
+fn run_step_references(
+    vehicle: &mut SimVehicle,
+    yaml: &str,
+    loop_cfg: &ClosedLoopConfig,
+    duration_s: f64,
+) -> ClosedLoopRecord {
+    let cfg: ControllerConfig = serde_yaml::from_str(yaml).unwrap();
+    let mut c = cfg
+        .build_with::<ControlError>("controller", |_| unreachable!())
+        .unwrap();
     let r = ReferenceSchedule::speed_and_heading_step(V_REF, 0.0, 10f64.to_radians(), 15.0);
-    let rec = run(
-        &mut vehicle,
+    run(
+        vehicle,
         c.as_mut(),
         &r,
         loop_cfg,
         duration_s,
         &mut |_, _, _| {},
     )
-    .unwrap();
-    let m = compute(&rec);
-    (rec, m)
+    .unwrap()
 }
 
 /// Mean speed (m/s) and heading (deg) over `[t0, t1)`.
@@ -544,24 +555,11 @@ fn sensitivity_of_the_voltage_priority() {
 /// Steps and the head's final position and heading history of the ch 5 proportional loop
 /// over `duration_s` with `solver`.
 fn ch5_loop_at(solver: &SolverOptions, duration_s: f64) -> (usize, [f64; 2], Vec<f64>) {
-    let cfg: ControllerConfig = serde_yaml::from_str("kind: proportional").unwrap();
-    let mut c = cfg
-        .build_with::<ControlError>("controller", |_| unreachable!())
-        .unwrap();
     let model = ModelConfig::default();
     let sim = Simulator::new(&model, vec![], solver, SimVehicle::rest_drive(5.0)).unwrap();
     let mut vehicle = SimVehicle::new(sim, 5.0);
-    let r = ReferenceSchedule::speed_and_heading_step(V_REF, 0.0, 10f64.to_radians(), 15.0);
     let cl = ClosedLoopConfig::default();
-    let rec = run(
-        &mut vehicle,
-        c.as_mut(),
-        &r,
-        &cl,
-        duration_s,
-        &mut |_, _, _| {},
-    )
-    .unwrap();
+    let rec = run_step_references(&mut vehicle, "kind: proportional", &cl, duration_s);
     let y = vehicle.simulator().state();
     let headings = rec
         .samples

@@ -124,14 +124,16 @@ mod tests {
     }
 
     /// The shape of the reporting run's pair misses (a pair named as its larger member
-    /// alone, `fin_stiffness_scale` for `fin_stiffness_scale + pwm_drive`): the single leaves only noise, the pair with the
-    /// second member improves the held-out gap without the evidence to be named. The
+    /// alone, `fin_stiffness_scale` for `fin_stiffness_scale + pwm_drive`; here with
+    /// `current_limit`, which has a fitted parameter, as the second member): the single
+    /// leaves only noise, the pair with the second member improves the held-out gap
+    /// without the evidence to be named. The
     /// verdict says "possibly also" the second member, with its fitted value; the
     /// look-alike pair that improves less is not the one reported.
     #[test]
     fn pair_within_evidence_of_the_named_single_is_its_possible_second() {
         let options = DiagnoseOptions::default();
-        let (fs, pwm, tether) = (
+        let (fs, second, tether) = (
             EffectKind::FinStiffnessScale,
             EffectKind::CurrentLimit,
             EffectKind::TetherDrag,
@@ -144,7 +146,7 @@ mod tests {
                 0.5 * options.possible_p,
             ),
             pair(
-                [pwm, fs],
+                [second, fs],
                 395.0,
                 options.possible_bic + 2.0,
                 0.5 * options.possible_p,
@@ -152,7 +154,7 @@ mod tests {
         ];
         let p = possible_second(&options, &group(&[fs]), 420.0, &pairs, 400.0)
             .expect("a possible second");
-        assert_eq!(p.effect, pwm.name());
+        assert_eq!(p.effect, second.name());
         assert_eq!(p.with, fs.name());
         assert!(!p.params.is_empty(), "{p:?}");
         assert!((p.heldout_gap_single - (420.0_f64 / 400.0).sqrt()).abs() < 1e-12);
