@@ -78,7 +78,8 @@ pub struct Alignment {
     /// strokes, see docs/diagnose.md), s; NaN when the record has too few early frames.
     pub onset_offset_s: f64,
     /// How strongly (`-2 ln L` over the best offset half a drive period or more away); at
-    /// 6 or more the candidates' offsets are confined to its drive period.
+    /// 6 or more a calibration confines its offsets to that drive period when the robust
+    /// offset picks another (the diagnosis only reports it).
     pub onset_margin: f64,
     /// The window the candidates' offsets were searched in, s.
     pub window_s: (f64, f64),

@@ -11,7 +11,7 @@
 //! `run` (one diagnosis), `batch` (which candidates are fitted in full next), `scoring`
 //! (scores, bounds, confusability), `second` (the greedy search for further effects),
 //! `pairs` (the joint pair search), `possible` (a second effect the evidence suggests but
-//! cannot name), `ranking` (the report's ranking).
+//! cannot name), `ranking` (the report's ranking), `traces` (per-channel gaps and plot traces).
 
 use std::time::Instant;
 
@@ -31,6 +31,7 @@ mod ranking;
 mod run;
 mod scoring;
 mod second;
+mod traces;
 
 pub(crate) use prepare::base_runs;
 use prepare::prepare_in_pool;

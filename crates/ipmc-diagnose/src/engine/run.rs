@@ -16,6 +16,7 @@ use super::prepare::base_config;
 use super::ranking::{ranking, RankingInputs};
 use super::scoring::*;
 use super::second::{add_effects, GreedyInputs};
+use super::traces::channel_views;
 use super::{Prepared, Progress};
 use crate::align::{align, channel_sigma};
 use crate::context::{Context, Evaluated};
@@ -23,9 +24,7 @@ use crate::experiment::Experiment;
 use crate::localize::{localize, summarize};
 use crate::measure::MeasuredData;
 use crate::refine::{refine, FitSpec, Fitted};
-use crate::report::{
-    Alignment, ChannelGap, ChannelTrace, DataSummary, Diagnosis, Report, Runtime, Traces, Verdict,
-};
+use crate::report::{Alignment, DataSummary, Diagnosis, Report, Runtime, Verdict};
 use crate::screen::screen;
 use crate::{DiagnoseError, DiagnoseOptions};
 use ipmc_model::effects::{EffectConfig, EffectKind};
@@ -526,41 +525,11 @@ pub(super) fn run(
     });
 
     // Held-out gaps per channel, and the traces.
-    let mut heldout = Vec::new();
-    let mut traces = Traces {
-        channels: Vec::new(),
-        input_changes_s: exp.input_changes(),
-    };
-    let before_pred = ctx.obs.predict(&ctx.tight_base, base_eval.offset_s);
-    let after_pred = ctx.obs.predict(&final_traj, final_eval.offset_s);
-    for (ci, &ch) in ctx.obs.channels.iter().enumerate() {
-        let idx = ctx.obs.of_channel(ci);
-        let held: Vec<usize> = idx.iter().copied().filter(|&i| !ctx.obs.train[i]).collect();
-        let (unit, scale) = ch.display_unit();
-        let rms = |raw: &[f64]| -> f64 {
-            (held.iter().map(|&i| raw[i] * raw[i]).sum::<f64>() / held.len().max(1) as f64).sqrt()
-        };
-        let (b, a) = (rms(&base_eval.raw), rms(&final_eval.raw));
-        heldout.push(ChannelGap {
-            channel: ch.column().into(),
-            unit: unit.into(),
-            samples: held.len(),
-            before: b * scale,
-            after: a * scale,
-            before_normalized: b / ctx.sigma[ci],
-            after_normalized: a / ctx.sigma[ci],
-            shrink_pct: if b > 0.0 { 100.0 * (1.0 - a / b) } else { 0.0 },
-        });
-        traces.channels.push(ChannelTrace {
-            channel: ch,
-            t_s: idx.iter().map(|&i| ctx.obs.t[i]).collect(),
-            real: idx.iter().map(|&i| ctx.obs.y[i]).collect(),
-            before: idx.iter().map(|&i| before_pred[i]).collect(),
-            after: idx.iter().map(|&i| after_pred[i]).collect(),
-            train: idx.iter().map(|&i| ctx.obs.train[i]).collect(),
-            sigma: ctx.sigma[ci],
-        });
-    }
+    let (heldout, traces) = channel_views(
+        &ctx,
+        (&ctx.tight_base, &base_eval),
+        (&final_traj, &final_eval),
+    );
     let mut rates = BTreeMap::new();
     for ch in data.channels() {
         if let Some(dt) = data.median_interval_s(ch) {

@@ -39,6 +39,10 @@ pub struct CaseResult {
     pub offset_found_s: f64,
     /// The robust (gain- and trend-free) offset of the alignment, s.
     pub robust_offset_s: f64,
+    /// The offset the record's first seconds prefer (NaN when too few frames are early), s.
+    pub onset_offset_s: f64,
+    /// Its margin over the best offset half a drive period or more away (`-2 ln L`).
+    pub onset_margin: f64,
     /// For a pair: per member, whether the record shows it beside the other, i.e. the
     /// other member alone at its true value leaves a held-out excess above the noise
     /// bound (empty otherwise). A pair whose smaller member is invisible cannot be told
@@ -111,6 +115,8 @@ impl CaseResult {
             gap_before: v.gap_before,
             offset_found_s: d.report.alignment.offset_after_s,
             robust_offset_s: d.report.alignment.robust_offset_s,
+            onset_offset_s: d.report.alignment.onset_offset_s,
+            onset_margin: d.report.alignment.onset_margin,
             members_visible,
             wall_s,
             simulations,

@@ -27,6 +27,8 @@ fn pair_result(effects: &[&str], group: &[&str], visible: [bool; 2]) -> CaseResu
         gap_before: 5.0,
         offset_found_s: 0.0,
         robust_offset_s: 0.0,
+        onset_offset_s: 0.0,
+        onset_margin: f64::NAN,
         members_visible: visible.to_vec(),
         wall_s: 1.0,
         simulations: 1,

@@ -387,6 +387,8 @@ pub fn run_one(case: &RandomCase, calibrate: &Calibrate<'_>) -> RandomResult {
                 gap_before: f64::NAN,
                 offset_found_s: f64::NAN,
                 robust_offset_s: f64::NAN,
+                onset_offset_s: f64::NAN,
+                onset_margin: f64::NAN,
                 members_visible: Vec::new(),
                 wall_s: started.elapsed().as_secs_f64(),
                 simulations: 0,
