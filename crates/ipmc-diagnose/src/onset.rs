@@ -92,9 +92,41 @@ pub(crate) fn onset_offset(
     })
 }
 
+/// Whether the reported offset's drive period is uncertain: the whole-record fit (`offset_s`)
+/// and the robust offset pick periods half a period or more apart, and the onset does not
+/// decide between them (its margin below [`ONSET_MARGIN`], or no onset). On the tuning
+/// records (26, docs/diagnose-validation-tuning.md) every offset without this caution was
+/// within 0.1 s (14 of 14) and 4 of the 11 with it were a drive period or more off: the
+/// period then rests on the model's transient, which a model-form mismatch shifts.
+pub(crate) fn period_uncertain(
+    offset_s: f64,
+    robust_s: f64,
+    onset_margin: f64,
+    period: f64,
+) -> bool {
+    (offset_s - robust_s).abs() >= 0.5 * period && !(onset_margin >= ONSET_MARGIN)
+}
+
 /// The offset window the onset sets, inside `[-max, max]`, when its margin is decisive.
 pub(crate) fn onset_window(onset: Option<Onset>, period: f64, max: f64) -> Option<(f64, f64)> {
     let o = onset.filter(|o| o.margin >= ONSET_MARGIN)?;
     let half = ONSET_HALF_PERIODS * period;
     Some(((o.offset_s - half).max(-max), (o.offset_s + half).min(max)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_period_is_uncertain_only_when_fit_and_robust_offset_disagree_and_the_onset_is_silent() {
+        let t = 0.5;
+        // The fit and the robust offset agree (within a quarter period): no caution.
+        assert!(!period_uncertain(0.42, 0.30, 0.5, t));
+        // A period apart, the onset silent or absent: the caution.
+        assert!(period_uncertain(-0.46, -1.44, 0.6, t));
+        assert!(period_uncertain(-0.46, -1.44, f64::NAN, t));
+        // A period apart, but the onset decides: no caution.
+        assert!(!period_uncertain(-0.01, 1.02, 10.6, t));
+    }
 }

@@ -81,6 +81,10 @@ pub struct Alignment {
     /// 6 or more a calibration confines its offsets to that drive period when the robust
     /// offset picks another (the diagnosis only reports it).
     pub onset_margin: f64,
+    /// The drive period of `offset_after_s` is uncertain: it and the robust offset lie half
+    /// a period or more apart and the onset does not decide (margin below 6); the period
+    /// then rests on the model's transient (docs/diagnose.md, "The drive period").
+    pub period_uncertain: bool,
     /// The window the candidates' offsets were searched in, s.
     pub window_s: (f64, f64),
     /// The largest offset searched, s.

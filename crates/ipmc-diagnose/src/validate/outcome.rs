@@ -43,6 +43,8 @@ pub struct CaseResult {
     pub onset_offset_s: f64,
     /// Its margin over the best offset half a drive period or more away (`-2 ln L`).
     pub onset_margin: f64,
+    /// The diagnosis cautioned that the offset's drive period is uncertain.
+    pub period_uncertain: bool,
     /// For a pair: per member, whether the record shows it beside the other, i.e. the
     /// other member alone at its true value leaves a held-out excess above the noise
     /// bound (empty otherwise). A pair whose smaller member is invisible cannot be told
@@ -117,6 +119,7 @@ impl CaseResult {
             robust_offset_s: d.report.alignment.robust_offset_s,
             onset_offset_s: d.report.alignment.onset_offset_s,
             onset_margin: d.report.alignment.onset_margin,
+            period_uncertain: d.report.alignment.period_uncertain,
             members_visible,
             wall_s,
             simulations,

@@ -389,6 +389,7 @@ pub fn run_one(case: &RandomCase, calibrate: &Calibrate<'_>) -> RandomResult {
                 robust_offset_s: f64::NAN,
                 onset_offset_s: f64::NAN,
                 onset_margin: f64::NAN,
+                period_uncertain: false,
                 members_visible: Vec::new(),
                 wall_s: started.elapsed().as_secs_f64(),
                 simulations: 0,

@@ -171,6 +171,11 @@ pub struct Summary {
     pub offset_within_lead: Count,
     /// The same over the records whose camera started with the drive.
     pub offset_within_no_lead: Count,
+    /// Clock offset within 0.1 s on the records without the drive-period caution
+    /// (`alignment.period_uncertain`).
+    pub offset_within_uncautioned: Count,
+    /// The same on the records with it.
+    pub offset_within_cautioned: Count,
     /// Diagnoses that failed with an error.
     pub errors: Count,
     /// Mean wall time per record, s.
@@ -249,6 +254,12 @@ pub fn summarize(results: &[RandomResult]) -> Summary {
         .partition(|r| r.random.conditions.lead_s > 0.0);
     s.offset_within_lead = Count::of(&lead, |r| r.offset_ok());
     s.offset_within_no_lead = Count::of(&no_lead, |r| r.offset_ok());
+    let (cautioned, uncautioned): (Vec<&RandomResult>, Vec<&RandomResult>) = aligned
+        .iter()
+        .copied()
+        .partition(|r| r.result.period_uncertain);
+    s.offset_within_uncautioned = Count::of(&uncautioned, |r| r.offset_ok());
+    s.offset_within_cautioned = Count::of(&cautioned, |r| r.offset_ok());
     let all: Vec<&RandomResult> = results.iter().collect();
     s.errors = Count::of(&all, |r| r.error.is_some());
     s.mean_wall_s =

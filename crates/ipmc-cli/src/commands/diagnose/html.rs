@@ -141,10 +141,11 @@ pub fn page(d: &Diagnosis, data_name: &str) -> String {
         }),
         escape(&v.summary)
     );
-    let _ = write!(o, "<table><tr><th class=\"l\">held-out gap before</th><td>{:.2} x noise</td></tr><tr><th class=\"l\">after</th><td>{:.2} x noise</td></tr><tr><th class=\"l\">shrink</th><td>{:.0} %</td></tr><tr><th class=\"l\">excess gap explained</th><td>{:.0} %</td></tr><tr><th class=\"l\">confidence (block bootstrap)</th><td>{:.2}</td></tr><tr><th class=\"l\">confusable with</th><td class=\"l\">{}</td></tr><tr><th class=\"l\">clock offset</th><td>{:.3} s</td></tr></table>",
+    let _ = write!(o, "<table><tr><th class=\"l\">held-out gap before</th><td>{:.2} x noise</td></tr><tr><th class=\"l\">after</th><td>{:.2} x noise</td></tr><tr><th class=\"l\">shrink</th><td>{:.0} %</td></tr><tr><th class=\"l\">excess gap explained</th><td>{:.0} %</td></tr><tr><th class=\"l\">confidence (block bootstrap)</th><td>{:.2}</td></tr><tr><th class=\"l\">confusable with</th><td class=\"l\">{}</td></tr><tr><th class=\"l\">clock offset</th><td>{:.3} s{}</td></tr></table>",
         v.gap_before, v.gap_after, v.shrink_pct, v.explained_excess_pct, v.confidence,
         escape(&if v.confusable_with.is_empty() { "none".to_string() } else { v.confusable_with.join(", ") }),
-        r.alignment.offset_after_s);
+        r.alignment.offset_after_s,
+        if r.alignment.period_uncertain { " (drive period uncertain, see the notes)" } else { "" });
     if let Some(p) = &v.partial {
         let _ = write!(o, "<p>Best partial candidate: {}.</p>", escape(p));
     }

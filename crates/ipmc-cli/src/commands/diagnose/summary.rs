@@ -82,8 +82,16 @@ pub fn text(report: &Report, data_name: &str) -> String {
         .collect();
     let _ = writeln!(
         o,
-        "  aligned   clock offset {:.3} s (the scenario as given aligns best at {:.3} s); noise {}",
+        "  aligned   clock offset {:.3} s{} (the scenario as given aligns best at {:.3} s); noise {}",
         r.alignment.offset_after_s,
+        if r.alignment.period_uncertain {
+            format!(
+                ", its drive period uncertain (the robust offset is {:.3} s and the record's first seconds do not decide: start the camera before the drive or record the voltage)",
+                r.alignment.robust_offset_s
+            )
+        } else {
+            String::new()
+        },
         r.alignment.offset_s,
         noise.join(", ")
     );

@@ -343,6 +343,7 @@ pub(super) fn document(
         pct(s.offset_within_no_lead),
         verdict_of(s.offset_within, Some(95.0), None)
     );
+    let _ = writeln!(o, "| clock offset within 0.1 s on the records without the drive-period caution (`alignment.period_uncertain`: the fit and the robust offset pick different periods and the onset does not decide) / on those with it | {} / {} | reported separately | |", pct(s.offset_within_uncautioned), pct(s.offset_within_cautioned));
     let _ = writeln!(o);
     let _ = writeln!(o, "## Per family\n\n| family | records | top-1 / exact | named or in group | wrong, unflagged | `none` | `unexplained` | offset within 0.1 s |\n|---|---|---|---|---|---|---|---|");
     for f in Family::ALL {

@@ -132,7 +132,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             if log_lines {
                 let res = &r.result;
                 eprintln!(
-                "[{k}/{total}] {:.0} s  {} | {} (seed {}) -> {}{} shrink {:.1} % (true {:.1} %), offset {:+.2} (found {:+.2}, robust {:+.2}, onset {:+.2} margin {:.1}), {:.1} s{}",
+                "[{k}/{total}] {:.0} s  {} | {} (seed {}) -> {}{} shrink {:.1} % (true {:.1} %), offset {:+.2} (found {:+.2}{}, robust {:+.2}, onset {:+.2} margin {:.1}), {:.1} s{}",
                 started.elapsed().as_secs_f64(),
                 res.case.label,
                 r.random.conditions.describe(),
@@ -143,6 +143,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 res.true_shrink_pct,
                 res.case.offset_s,
                 res.offset_found_s,
+                if res.period_uncertain { " period uncertain" } else { "" },
                 res.robust_offset_s,
                 res.onset_offset_s,
                 res.onset_margin,
