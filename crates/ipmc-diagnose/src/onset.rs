@@ -104,7 +104,8 @@ pub(crate) fn period_uncertain(
     onset_margin: f64,
     period: f64,
 ) -> bool {
-    (offset_s - robust_s).abs() >= 0.5 * period && !(onset_margin >= ONSET_MARGIN)
+    let onset_silent = onset_margin.is_nan() || onset_margin < ONSET_MARGIN;
+    (offset_s - robust_s).abs() >= 0.5 * period && onset_silent
 }
 
 /// The offset window the onset sets, inside `[-max, max]`, when its margin is decisive.
