@@ -108,6 +108,26 @@ pub(crate) fn period_uncertain(
     (offset_s - robust_s).abs() >= 0.5 * period && onset_silent
 }
 
+/// The report's note when [`period_uncertain`], with what to record next; `None` otherwise.
+pub(crate) fn period_caution(
+    offset_s: f64,
+    robust_s: f64,
+    onset_margin: f64,
+    period: f64,
+) -> Option<String> {
+    if !period_uncertain(offset_s, robust_s, onset_margin, period) {
+        return None;
+    }
+    let onset = if onset_margin.is_nan() {
+        "the record has too few early frames for the onset".to_string()
+    } else {
+        format!("the onset's margin is {onset_margin:.1}, below {ONSET_MARGIN}")
+    };
+    Some(format!(
+        "the clock offset's drive period is uncertain: the fit puts the offset at {offset_s:.2} s, the model-independent robust offset at {robust_s:.2} s (one drive period is {period:.2} s), and {onset}; a model-form mismatch can shift the period: start the camera a few seconds before the drive, or record the drive voltage"
+    ))
+}
+
 /// The offset window the onset sets, inside `[-max, max]`, when its margin is decisive.
 pub(crate) fn onset_window(onset: Option<Onset>, period: f64, max: f64) -> Option<(f64, f64)> {
     let o = onset.filter(|o| o.margin >= ONSET_MARGIN)?;
@@ -129,5 +149,12 @@ mod tests {
         assert!(period_uncertain(-0.46, -1.44, f64::NAN, t));
         // A period apart, but the onset decides: no caution.
         assert!(!period_uncertain(-0.01, 1.02, 10.6, t));
+        // The note says what decided it and what to record next.
+        let note = period_caution(-0.46, -1.44, 0.6, t).expect("a caution");
+        assert!(
+            note.contains("-0.46 s") && note.contains("-1.44 s") && note.contains("0.6, below 6")
+        );
+        assert!(note.contains("before the drive"));
+        assert!(period_caution(0.42, 0.30, 0.5, t).is_none());
     }
 }

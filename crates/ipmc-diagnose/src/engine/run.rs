@@ -23,7 +23,7 @@ use crate::context::{Context, Evaluated};
 use crate::experiment::Experiment;
 use crate::localize::{localize, summarize};
 use crate::measure::MeasuredData;
-use crate::onset::period_uncertain;
+use crate::onset::period_caution;
 use crate::refine::{refine, FitSpec, Fitted};
 use crate::report::{Alignment, DataSummary, Diagnosis, Report, Runtime, Verdict};
 use crate::screen::screen;
@@ -321,21 +321,14 @@ pub(super) fn run(
         (t, e)
     };
     let final_held = ctx.ssr(&final_eval.raw, Some(false));
-    let period_uncertain = period_uncertain(
+    let caution = period_caution(
         final_eval.offset_s,
         aligned.robust_offset_s,
         aligned.onset_margin,
         1.0 / f,
     );
-    if period_uncertain {
-        notes.push(format!(
-            "the clock offset's drive period is uncertain: the fit puts it at {:.2} s, the model-independent robust offset at {:.2} s, and the record's first seconds do not decide (onset margin {:.1}); a model-form mismatch can shift the period (every period counts 1/f = {:.2} s); start the camera a few seconds before the drive, or record the drive voltage",
-            final_eval.offset_s,
-            aligned.robust_offset_s,
-            aligned.onset_margin,
-            1.0 / f
-        ));
-    }
+    let period_uncertain = caution.is_some();
+    notes.extend(caution);
 
     // Verdict.
     let f_eff0 = ctx.effective_fraction(&base_eval.raw, Some(false));
