@@ -248,18 +248,19 @@ pub fn summarize(results: &[RandomResult]) -> Summary {
         .filter(|r| r.random.family != Family::OutOfCatalog)
         .collect();
     s.offset_within = Count::of(&aligned, |r| r.offset_ok());
-    let (lead, no_lead): (Vec<&RandomResult>, Vec<&RandomResult>) = aligned
-        .iter()
-        .copied()
-        .partition(|r| r.random.conditions.lead_s > 0.0);
-    s.offset_within_lead = Count::of(&lead, |r| r.offset_ok());
-    s.offset_within_no_lead = Count::of(&no_lead, |r| r.offset_ok());
-    let (cautioned, uncautioned): (Vec<&RandomResult>, Vec<&RandomResult>) = aligned
-        .iter()
-        .copied()
-        .partition(|r| r.result.period_uncertain);
-    s.offset_within_uncautioned = Count::of(&uncautioned, |r| r.offset_ok());
-    s.offset_within_cautioned = Count::of(&cautioned, |r| r.offset_ok());
+    // The offset rate on the records with and without a property.
+    let offset_split = |has: fn(&RandomResult) -> bool| {
+        let (yes, no): (Vec<&RandomResult>, Vec<&RandomResult>) =
+            aligned.iter().copied().partition(|r| has(r));
+        (
+            Count::of(&yes, |r| r.offset_ok()),
+            Count::of(&no, |r| r.offset_ok()),
+        )
+    };
+    (s.offset_within_lead, s.offset_within_no_lead) =
+        offset_split(|r| r.random.conditions.lead_s > 0.0);
+    (s.offset_within_cautioned, s.offset_within_uncautioned) =
+        offset_split(|r| r.result.period_uncertain);
     let all: Vec<&RandomResult> = results.iter().collect();
     s.errors = Count::of(&all, |r| r.error.is_some());
     s.mean_wall_s =
