@@ -41,6 +41,7 @@ mod engine;
 mod error;
 mod experiment;
 mod forces;
+mod frame;
 pub mod isolability;
 mod localize;
 pub mod measure;
@@ -79,8 +80,9 @@ pub use noise::{effective_fraction, noise_sigma, noise_sigma_harmonic};
 pub use options::DiagnoseOptions;
 pub use report::{
     Alignment, ChannelGap, ChannelLocation, ChannelNoise, ChannelTrace, CoordinateLocation,
-    DataSummary, Diagnosis, FrequencyLocation, Localization, PossibleSecond, RankedEffect,
-    RegimeLocation, Report, Runtime, SegmentSpeed, Traces, Verdict, WhitenessLocation,
+    DataSummary, Diagnosis, FrameCheck, FrameTurn, FrequencyLocation, Localization, PossibleSecond,
+    RankedEffect, RegimeLocation, Report, Runtime, SegmentSpeed, Traces, Verdict,
+    WhitenessLocation,
 };
 pub use screen::probe_count;
 pub use split::Split;

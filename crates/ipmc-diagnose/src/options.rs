@@ -68,6 +68,14 @@ pub struct DiagnoseOptions {
     /// errors): a false alarm on white noise in about one of 1 700 000 channels, so that only such an error,
     /// not noise or what an effect leaves, trips it. Infinity turns the check off.
     pub start_chi2: f64,
+    /// A record whose whole path and heading are turned against the explained model's
+    /// (a rigid turn and shift of the camera's frame fitted on the training blocks,
+    /// `frame`) by evidence above this is `unexplained` whatever fits it: the held-out sum
+    /// of squares (noise units) the turn removes, times the effective fraction of
+    /// independent values of what it leaves. No catalog effect but the wall's depends on
+    /// the direction the vehicle heads in, so none turns the whole path. Default 25,
+    /// chosen on the tuning seeds (docs/diagnose-rules.md). Infinity turns the check off.
+    pub frame_evidence: f64,
     /// Fraction of the excess gap (above noise) a fitted candidate must remove for the
     /// search to stop widening (more candidates are fitted while the best leaves more).
     /// The verdict itself names effects only when what they leave is within the noise
@@ -128,6 +136,7 @@ impl Default for DiagnoseOptions {
             confusable_margin: 6.0,
             confusable_z: 2.0,
             start_chi2: 25.0,
+            frame_evidence: 25.0,
             explained_fraction: 0.95,
             floor_gap: 1.0,
             bootstrap: 400,
@@ -212,6 +221,13 @@ impl DiagnoseOptions {
             return bad(
                 "start_chi2",
                 self.start_chi2,
+                "must be more than zero (infinity: off)",
+            );
+        }
+        if self.frame_evidence.is_nan() || self.frame_evidence <= 0.0 {
+            return bad(
+                "frame_evidence",
+                self.frame_evidence,
                 "must be more than zero (infinity: off)",
             );
         }

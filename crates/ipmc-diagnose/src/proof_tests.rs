@@ -11,7 +11,8 @@
 use std::sync::OnceLock;
 
 use super::validate::{
-    proof_experiment, proof_options, render_case, truth_config, Case, TankSlosh, Truth, Withheld,
+    proof_experiment, proof_options, render_case, truth_config, Case, RecordDisturbance, TankSlosh,
+    Truth, Withheld,
 };
 use super::{diagnose_prepared, horizon_for, prepare, DiagnoseOptions, Experiment, NoProgress};
 use super::{Diagnosis, Prepared};
@@ -164,6 +165,49 @@ fn an_effect_outside_the_catalog_is_unexplained() {
         .map(|c| c.channel.clone());
     assert_eq!(top.as_deref(), Some("y_m"));
     assert!(!v.remaining.is_empty());
+}
+
+#[test]
+fn a_turned_camera_is_unexplained_with_its_angle() {
+    // 2 deg: about two heading standard errors per frame at 0.5 mm of LED noise, so the
+    // start check alone passes it (and `wall_effect` mimics part of it); the whole path
+    // shows it (docs/diagnose.md, "The frame check").
+    let turn_deg: f64 = 2.0;
+    let d = diagnose_case(Truth::Withheld(Withheld::Record(
+        RecordDisturbance::CameraRotation {
+            angle_rad: turn_deg.to_radians(),
+        },
+    )));
+    let v = &d.report.verdict;
+    let frame = &d.report.frame;
+    assert_eq!(v.effect, "unexplained", "{}", v.summary);
+    assert!(frame.turned, "{frame:?}");
+    let alone = frame.scenario.as_ref().expect("a fit");
+    assert!(
+        (alone.rotation_deg - turn_deg).abs() < (3.0 * alone.rotation_std_deg).max(0.1),
+        "{frame:?}"
+    );
+    assert!(v.summary.contains("turned by"), "{}", v.summary);
+}
+
+#[test]
+fn an_effect_leaves_no_turn_of_the_frame() {
+    // The regression the frame check must not make: a wall turns the vehicle and pushes
+    // it sideways (the one catalog effect tied to the tank's directions), yet once fitted
+    // it leaves no turn of the whole path.
+    let d = diagnose_case(Truth::Effects(vec![truth_config(
+        EffectKind::WallEffect,
+        -0.6,
+    )]));
+    let frame = &d.report.frame;
+    assert_eq!(
+        d.report.verdict.effect, "wall_effect",
+        "{}",
+        d.report.verdict.summary
+    );
+    assert!(!frame.turned, "{frame:?}");
+    let on_top = frame.selection.as_ref().expect("a fit on the selection");
+    assert!(on_top.evidence < 10.0, "{frame:?}");
 }
 
 /// One seed of the validation matrix (seed 23, clock offset +1.3 s: the seed whose

@@ -19,6 +19,8 @@ pub struct Report {
     pub data: DataSummary,
     /// The clock offset and the noise levels found.
     pub alignment: Alignment,
+    /// Whether the record's frame is turned against the model's over the whole path.
+    pub frame: FrameCheck,
     /// The answer.
     pub verdict: Verdict,
     /// Every candidate effect, best first.
@@ -91,6 +93,52 @@ pub struct Alignment {
     pub max_offset_s: f64,
     /// The noise level of each channel.
     pub noise: Vec<ChannelNoise>,
+}
+
+/// The record's frame against the model's over the whole record: the rigid turn and shift
+/// of the camera's frame that best explains what the model leaves, fitted on the training
+/// blocks and scored on the held-out blocks, alone (against the scenario as given) and on
+/// top of the selected effects (docs/diagnose.md, "The frame check").
+#[derive(Debug, Clone, Serialize)]
+pub struct FrameCheck {
+    /// The frame is turned (the verdict is then `unexplained`; the start check's finding,
+    /// when it also fails, comes first in the sentence): the turn alone has evidence
+    /// above `frame_evidence`, leaves only noise, turns path and heading alike and explains
+    /// the held-out blocks better than the selection; or on top of a selection that leaves
+    /// more than the noise it does all but the last.
+    pub turned: bool,
+    /// The turn alone, against the scenario as given (`None`: too few pose values).
+    pub scenario: Option<FrameTurn>,
+    /// The turn on top of the selected effects (`None` without a selection).
+    pub selection: Option<FrameTurn>,
+}
+
+/// One fit of the frame's turn.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrameTurn {
+    /// The turn of the record's path and heading against the model's, deg (positive
+    /// counter-clockwise).
+    pub rotation_deg: f64,
+    /// Its standard error, deg (widened by the residual's effective sample size).
+    pub rotation_std_deg: f64,
+    /// The frame's shift after the turn about the scenario's origin, mm.
+    pub shift_mm: (f64, f64),
+    /// The held-out sum of squares (noise units) the turn and shift remove.
+    pub heldout_gain: f64,
+    /// That gain times the effective fraction of independent values of what they leave:
+    /// the evidence compared with `frame_evidence`.
+    pub evidence: f64,
+    /// The held-out gap the turn leaves (noise-normalized RMS over every channel).
+    pub heldout_gap_after: f64,
+    /// Whether what the turn leaves is within the noise bound (as for naming an effect).
+    pub within_noise: bool,
+    /// The turn from the positions alone and its standard error, deg.
+    pub path_deg: Option<(f64, f64)>,
+    /// The turn from the heading alone (its mean offset) and its standard error, deg.
+    pub heading_deg: Option<(f64, f64)>,
+    /// Whether the two agree within three standard errors, as a turned frame's must (a
+    /// sideways drift or push the turn fits in the positions leaves the heading alone).
+    pub consistent: bool,
 }
 
 /// The noise level of one channel, estimated from the data.

@@ -8,7 +8,7 @@
 //! when what it leaves is within the noise bound; localize the gap.
 //!
 //! The stages live in their own files: `prepare` (the record-independent simulations),
-//! `run` (one diagnosis), `batch` (which candidates are fitted in full next), `scoring`
+//! `run` (one diagnosis), `frame_check` (the start pose and the whole path's turn), `batch` (which candidates are fitted in full next), `scoring`
 //! (scores, bounds, confusability), `second` (the greedy search for further effects),
 //! `pairs` (the joint pair search), `possible` (a second effect the evidence suggests but
 //! cannot name), `ranking` (the report's ranking), `traces` (per-channel gaps and plot traces).
@@ -24,6 +24,7 @@ use crate::{DiagnoseError, DiagnoseOptions};
 use ipmc_model::effects::{EffectConfig, EffectKind};
 
 mod batch;
+mod frame_check;
 mod pairs;
 mod possible;
 mod prepare;

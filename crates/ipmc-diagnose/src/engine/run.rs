@@ -10,6 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use super::batch::{next_batch, Batch};
+use super::frame_check::check_frame;
 use super::pairs::{choose_pair, names, PairInputs};
 use super::possible::possible_second;
 use super::prepare::base_config;
@@ -365,34 +366,11 @@ pub(super) fn run(
             100.0 * ((base_held - s.heldout_ssr) / (base_held - n_held).max(1e-9)).clamp(0.0, 1.0)
         )
     });
-    // The record's pose at the drive's start, against what the selection (or the scenario)
-    // leaves: a frame error no dynamics effect can make (`start_pose`).
-    let start_off: Vec<String> = crate::start_pose::start_errors(
-        &ctx.obs,
-        &final_eval.raw,
-        &ctx.sigma,
-        final_eval.offset_s,
-        f,
-    )
-    .into_iter()
-    .filter(|e| e.chi2 > options.start_chi2)
-    .map(|e| e.describe())
-    .collect();
-    let (effect, effects, summary, partial) = if !start_off.is_empty() {
-        (
-            "unexplained".to_string(),
-            vec![],
-            format!(
-                "the record does not start at the scenario's initial pose ({}): no dynamics effect moves the vehicle before the drive does, so the camera's frame (rotation, scale, origin) or the start pose is off; align the camera with the tank or set the scenario's initial pose{}",
-                start_off.join(", "),
-                if selected_names.is_empty() {
-                    String::new()
-                } else {
-                    format!("; {} fits the rest", selected_names.join(" + "))
-                }
-            ),
-            partial,
-        )
+    // The record's frame against what the selection (or the scenario) leaves: a start
+    // pose or a turn of the whole path no dynamics effect can make (`frame_check`).
+    let frame = check_frame(&ctx, &base_eval, &final_eval, &selected_names, f);
+    let (effect, effects, summary, partial) = if let Some(off) = &frame.off {
+        ("unexplained".to_string(), vec![], off.clone(), partial)
     } else if selected.is_empty() {
         if baseline_significant {
             (
@@ -575,6 +553,7 @@ pub(super) fn run(
             max_offset_s: options.max_offset_s,
             noise: ctx.channel_noise(),
         },
+        frame: frame.check,
         verdict,
         ranking,
         heldout,

@@ -7,7 +7,7 @@ use crate::align::noise_bound;
 use crate::measure::{MeasuredData, Trajectory};
 use crate::observations::Observations;
 use crate::split::Split;
-use crate::{DiagnoseError, DiagnoseOptions, Diagnosis, Experiment};
+use crate::{DiagnoseError, DiagnoseOptions, Diagnosis, Experiment, FrameCheck};
 use ipmc_model::effects::EffectConfig;
 
 /// The outcome of one case.
@@ -45,6 +45,8 @@ pub struct CaseResult {
     pub onset_margin: f64,
     /// The diagnosis cautioned that the offset's drive period is uncertain.
     pub period_uncertain: bool,
+    /// The frame check (`frame`): whether it found the frame turned, and its two fits.
+    pub frame: FrameCheck,
     /// For a pair: per member, whether the record shows it beside the other, i.e. the
     /// other member alone at its true value leaves a held-out excess above the noise
     /// bound (empty otherwise). A pair whose smaller member is invisible cannot be told
@@ -120,6 +122,7 @@ impl CaseResult {
             onset_offset_s: d.report.alignment.onset_offset_s,
             onset_margin: d.report.alignment.onset_margin,
             period_uncertain: d.report.alignment.period_uncertain,
+            frame: d.report.frame.clone(),
             members_visible,
             wall_s,
             simulations,

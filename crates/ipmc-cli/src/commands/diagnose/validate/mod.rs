@@ -132,7 +132,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             if log_lines {
                 let res = &r.result;
                 eprintln!(
-                "[{k}/{total}] {:.0} s  {} | {} (seed {}) -> {}{} shrink {:.1} % (true {:.1} %), offset {:+.2} (found {:+.2}{}, robust {:+.2}, onset {:+.2} margin {:.1}), {:.1} s{}",
+                "[{k}/{total}] {:.0} s  {} | {} (seed {}) -> {}{} shrink {:.1} % (true {:.1} %), offset {:+.2} (found {:+.2}{}, robust {:+.2}, onset {:+.2} margin {:.1}), frame{} {}, {:.1} s{}",
                 started.elapsed().as_secs_f64(),
                 res.case.label,
                 r.random.conditions.describe(),
@@ -147,6 +147,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 res.robust_offset_s,
                 res.onset_offset_s,
                 res.onset_margin,
+                if res.frame.turned { " TURNED" } else { "" },
+                frame_turns(&res.frame),
                 res.wall_s,
                 r.error.as_ref().map(|e| format!(" ERROR {e}")).unwrap_or_else(|| {
                     if res.verdict == "unexplained" {
@@ -401,6 +403,33 @@ fn extras(
         bench.load_before, bench.load_after, bench.wall_s,
         b.report.runtime.simulations, b.report.verdict.effect);
     o
+}
+
+/// The frame check's two fits for the progress line: "alone +1.92 deg ev 412 gap 1.01 in;
+/// on top -0.02 deg ev -2 gap 1.03 in".
+fn frame_turns(f: &ipmc_diagnose::FrameCheck) -> String {
+    let one = |name: &str, t: &Option<ipmc_diagnose::FrameTurn>| match t {
+        Some(t) => format!(
+            "{name} {:+.2} deg (path {}, heading {}{}) ev {:.1} gap {:.2}{}",
+            t.rotation_deg,
+            t.path_deg
+                .map(|p| format!("{:+.2}+-{:.2}", p.0, p.1))
+                .unwrap_or_default(),
+            t.heading_deg
+                .map(|p| format!("{:+.2}+-{:.2}", p.0, p.1))
+                .unwrap_or_default(),
+            if t.consistent { "" } else { " differ" },
+            t.evidence,
+            t.heldout_gap_after,
+            if t.within_noise { " in" } else { "" }
+        ),
+        None => format!("{name} -"),
+    };
+    format!(
+        "{}; {}",
+        one("alone", &f.scenario),
+        one("on top", &f.selection)
+    )
 }
 
 #[cfg(test)]
