@@ -124,6 +124,24 @@ fn measured_record_names_the_withheld_yaw_damping() {
     ] {
         assert!(report["localization"][key].is_array(), "localization.{key}");
     }
+    // The frame check ran and found the camera's frame straight.
+    assert_eq!(report["frame"]["turned"], false);
+    assert!(
+        report["frame"]["scenario"]["rotation_deg"].is_number(),
+        "frame.scenario: {}",
+        report["frame"]
+    );
+    // The report's cautions are in the text summary too (the pair search's evidence only
+    // in the JSON).
+    let caution = report["notes"].as_array().and_then(|notes| {
+        notes
+            .iter()
+            .filter_map(|n| n.as_str())
+            .find(|n| !n.starts_with("pair ") && !n.starts_with("joint fit"))
+    });
+    if let Some(n) = caution {
+        assert_contains(&stdout, n);
+    }
     let offset = report["alignment"]["offset_after_s"]
         .as_f64()
         .unwrap_or(0.0);

@@ -56,6 +56,9 @@ fn fmt_params(p: &std::collections::BTreeMap<String, f64>) -> String {
         .join(" ")
 }
 
+/// Cautions printed in the text summary; the rest are in the JSON report.
+const MAX_NOTES: usize = 6;
+
 /// The text summary.
 pub fn text(report: &Report, data_name: &str) -> String {
     let mut o = String::new();
@@ -168,6 +171,31 @@ pub fn text(report: &Report, data_name: &str) -> String {
         for line in snippet.lines() {
             let _ = writeln!(o, "    {line}");
         }
+    }
+    // The cautions, without the pair search's evidence (one line per fitted pair, kept
+    // for the JSON and HTML readers).
+    let cautions: Vec<&String> = r
+        .notes
+        .iter()
+        .filter(|n| !n.starts_with("pair ") && !n.starts_with("joint fit"))
+        .collect();
+    for (k, n) in cautions.iter().take(MAX_NOTES).enumerate() {
+        let _ = writeln!(
+            o,
+            "{}{n}",
+            if k == 0 {
+                "  notes     "
+            } else {
+                "            "
+            }
+        );
+    }
+    if cautions.len() > MAX_NOTES {
+        let _ = writeln!(
+            o,
+            "            ... {} more in the JSON report (--json)",
+            cautions.len() - MAX_NOTES
+        );
     }
     let _ = writeln!(
         o,
