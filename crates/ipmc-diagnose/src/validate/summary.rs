@@ -143,6 +143,11 @@ pub struct Summary {
     pub unexplained: Count,
     /// Out-of-catalog records given a catalog name.
     pub withheld_named: Count,
+    /// Out-of-catalog records whose frame the frame check found turned (`frame.turned`).
+    pub withheld_turned: Count,
+    /// Records whose truth is in the catalog or none (every other family) whose frame it
+    /// found turned: the check's cost.
+    pub catalog_turned: Count,
     /// Pairs: both named, or in their flagged groups.
     pub pairs_group: Count,
     /// Pairs: both named.
@@ -222,6 +227,7 @@ pub fn summarize(results: &[RandomResult]) -> Summary {
     let ooc = fam(Family::OutOfCatalog);
     s.unexplained = Count::of(&ooc, |r| r.result.verdict == "unexplained");
     s.withheld_named = Count::of(&ooc, names_effect);
+    s.withheld_turned = Count::of(&ooc, |r| r.result.frame.turned);
     let pairs = fam(Family::Pair);
     s.pairs_group = Count::of(&pairs, |r| r.result.correct_group());
     s.pairs_both = Count::of(&pairs, |r| r.result.correct_strict());
@@ -248,6 +254,7 @@ pub fn summarize(results: &[RandomResult]) -> Summary {
         .filter(|r| r.random.family != Family::OutOfCatalog)
         .collect();
     s.offset_within = Count::of(&aligned, |r| r.offset_ok());
+    s.catalog_turned = Count::of(&aligned, |r| r.result.frame.turned);
     // The offset rate on the records with and without a property.
     let offset_split = |has: fn(&RandomResult) -> bool| {
         let (yes, no): (Vec<&RandomResult>, Vec<&RandomResult>) =

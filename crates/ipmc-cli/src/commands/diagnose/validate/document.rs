@@ -331,6 +331,7 @@ pub(super) fn document(
         pct(s.withheld_named),
         verdict_of(s.unexplained, Some(90.0), None)
     );
+    let _ = writeln!(o, "| the frame check (`frame.turned`: the whole path and heading turned against the model's) fired on: out-of-catalog records / records whose truth is in the catalog or none (its cost) | {} / {} | reported separately | |", pct(s.withheld_turned), pct(s.catalog_turned));
     let _ = writeln!(o, "| **pairs whose members both show: both named or in their flagged groups** | {} (all pairs: {}; both named exactly: {}; both members show on {}) | >= 60 % | {} |", pct(s.visible_pairs_group), pct(s.pairs_group), pct(s.pairs_both), pct(s.pairs_visible), verdict_of(s.visible_pairs_group, Some(60.0), None));
     let _ = writeln!(o, "| pairs whose members both show: both named, in their flagged groups, or one as the verdict's possible second effect (\"A, possibly also B\") | {} (all pairs: {}; a possible second on {} of all pairs) | reported separately | |", pct(s.visible_pairs_possible), pct(s.pairs_possible), pct(s.pairs_with_possible));
     let _ = writeln!(o, "| the cost of the possible second effect: single-effect records (both worlds) given one / records without effect (both worlds) given one | {} / {} | reported separately | |", pct(s.single_possible), pct(s.none_possible));
