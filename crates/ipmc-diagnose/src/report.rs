@@ -99,7 +99,7 @@ pub struct Alignment {
 /// of the camera's frame that best explains what the model leaves, fitted on the training
 /// blocks and scored on the held-out blocks, alone (against the scenario as given) and on
 /// top of the selected effects (docs/diagnose.md, "The frame check").
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct FrameCheck {
     /// The frame is turned (the verdict is then `unexplained`; the start check's finding,
     /// when it also fails, comes first in the sentence): the turn alone has evidence

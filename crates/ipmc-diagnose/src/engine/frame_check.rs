@@ -26,22 +26,34 @@ pub(super) struct FrameVerdict {
     pub off: Option<String>,
 }
 
-/// The frame checks on the scenario's residual `base` and the selection's `selected`
-/// (its tight run; the same as `base` when nothing is selected) at the drive frequency
-/// `drive_hz`; `names` are the selected effects.
+/// What the verdict already knows of the selection the frame checks stand beside.
+pub(super) struct Selection<'a> {
+    /// Its tight run's residual (the scenario's when nothing is selected).
+    pub eval: &'a Evaluated,
+    /// The selected effects.
+    pub names: &'a [String],
+    /// The held-out gap it leaves (noise-normalized RMS).
+    pub gap_after: f64,
+    /// Whether what it leaves is within the noise bound.
+    pub leaves_noise: bool,
+}
+
+/// The frame checks on the scenario's residual `base` and beside `selected`, at the drive
+/// frequency `drive_hz`.
 pub(super) fn check_frame(
     ctx: &Context,
     base: &Evaluated,
-    selected: &Evaluated,
-    names: &[String],
+    selected: &Selection,
     drive_hz: f64,
 ) -> FrameVerdict {
+    let names = selected.names;
+    let selected_gap = selected.gap_after;
     let options = ctx.options;
     let start_off: Vec<String> = start_errors(
         &ctx.obs,
-        &selected.raw,
+        &selected.eval.raw,
         &ctx.sigma,
-        selected.offset_s,
+        selected.eval.offset_s,
         drive_hz,
     )
     .into_iter()
@@ -49,12 +61,11 @@ pub(super) fn check_frame(
     .map(|e| e.describe())
     .collect();
     let n_held = ctx.count(Some(false)) as f64;
-    let selected_gap = (ctx.ssr(&selected.raw, Some(false)) / n_held).sqrt();
     let scenario = turn(ctx, &base.raw, n_held);
     let selection = if names.is_empty() {
         None
     } else {
-        turn(ctx, &selected.raw, n_held)
+        turn(ctx, &selected.eval.raw, n_held)
     };
     let counts =
         |t: &FrameTurn| t.evidence > options.frame_evidence && t.within_noise && t.consistent;
@@ -63,13 +74,9 @@ pub(super) fn check_frame(
         .filter(|t| counts(t) && t.heldout_gap_after < selected_gap);
     // On top of a selection that already leaves only noise, a turn would overrule a name
     // for what the noise bound allows; it only says why a selection is not enough.
-    let selection_within = {
-        let f_eff = ctx.effective_fraction(&selected.raw, Some(false));
-        selected_gap * selected_gap - 1.0 <= bound(options, f_eff * n_held, ctx.obs.len() as f64)
-    };
     let on_top = selection
         .as_ref()
-        .filter(|t| counts(t) && !selection_within);
+        .filter(|t| counts(t) && !selected.leaves_noise);
     let rest = if names.is_empty() {
         String::new()
     } else {

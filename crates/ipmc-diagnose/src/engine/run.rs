@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use super::batch::{next_batch, Batch};
-use super::frame_check::check_frame;
+use super::frame_check::{check_frame, Selection};
 use super::pairs::{choose_pair, names, PairInputs};
 use super::possible::possible_second;
 use super::prepare::base_config;
@@ -368,7 +368,13 @@ pub(super) fn run(
     });
     // The record's frame against what the selection (or the scenario) leaves: a start
     // pose or a turn of the whole path no dynamics effect can make (`frame_check`).
-    let frame = check_frame(&ctx, &base_eval, &final_eval, &selected_names, f);
+    let selection = Selection {
+        eval: &final_eval,
+        names: &selected_names,
+        gap_after,
+        leaves_noise: !remaining_significant,
+    };
+    let frame = check_frame(&ctx, &base_eval, &selection, f);
     let (effect, effects, summary, partial) = if let Some(off) = &frame.off {
         ("unexplained".to_string(), vec![], off.clone(), partial)
     } else if selected.is_empty() {

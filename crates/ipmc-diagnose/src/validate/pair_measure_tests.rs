@@ -30,11 +30,7 @@ fn pair_result(effects: &[&str], group: &[&str], visible: [bool; 2]) -> CaseResu
         onset_offset_s: 0.0,
         onset_margin: f64::NAN,
         period_uncertain: false,
-        frame: crate::FrameCheck {
-            turned: false,
-            scenario: None,
-            selection: None,
-        },
+        frame: crate::FrameCheck::default(),
         members_visible: visible.to_vec(),
         wall_s: 1.0,
         simulations: 1,

@@ -390,11 +390,7 @@ pub fn run_one(case: &RandomCase, calibrate: &Calibrate<'_>) -> RandomResult {
                 onset_offset_s: f64::NAN,
                 onset_margin: f64::NAN,
                 period_uncertain: false,
-                frame: crate::FrameCheck {
-                    turned: false,
-                    scenario: None,
-                    selection: None,
-                },
+                frame: crate::FrameCheck::default(),
                 members_visible: Vec::new(),
                 wall_s: started.elapsed().as_secs_f64(),
                 simulations: 0,

@@ -88,12 +88,9 @@ pub fn text(report: &Report, data_name: &str) -> String {
         "  aligned   clock offset {:.3} s{} (the scenario as given aligns best at {:.3} s); noise {}",
         r.alignment.offset_after_s,
         if r.alignment.period_uncertain {
-            format!(
-                ", its drive period uncertain (the robust offset is {:.3} s and the record's first seconds do not decide: start the camera before the drive or record the voltage)",
-                r.alignment.robust_offset_s
-            )
+            ", its drive period uncertain (see the notes)"
         } else {
-            String::new()
+            ""
         },
         r.alignment.offset_s,
         noise.join(", ")
